@@ -1,0 +1,32 @@
+# Core: the rasteriser with no VTK dependency.
+#   Eigen   small fixed-size linear algebra (header-only, the field's standard)
+#   oneTBB  work-stealing task parallelism over tiles and frame-camera jobs
+#   Highway portable explicit SIMD with runtime dispatch (one binary: AVX2 and AVX-512 paths)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(hwy REQUIRED)
+
+add_library(DICRasterCore
+  src/element.cpp
+  src/distortion.cpp
+  src/camera.cpp
+  src/texture.cpp
+  src/shader.cpp
+  src/mesh.cpp
+  src/sensor.cpp
+  src/geometry.cpp
+  src/binning.cpp
+  src/raster.cpp
+  src/render.cpp
+)
+add_library(DICRaster::Core ALIAS DICRasterCore)
+target_include_directories(DICRasterCore PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(DICRasterCore PUBLIC Eigen3::Eigen PRIVATE TBB::tbb hwy::hwy)
+target_compile_options(DICRasterCore PRIVATE -Wall -Wextra)
+set_target_properties(DICRasterCore PROPERTIES OUTPUT_NAME dicraster_core)
+
+install(TARGETS DICRasterCore LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/dicraster DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,112 @@
+// Inverse mapping by the projected residual (sec. 2.3, eq. 24–28): given an ideal normalised
+// sensor point x_n and an element's nodes in clip (camera) space, find the parent coordinate xi
+// with pi(x_e(xi)) = x_n by Newton–Raphson on
+//   R(xi) = sum_i N_i(xi) (x_n W_i - X_i, y_n W_i - Y_i),
+// a polynomial in xi: no perspective divide inside the iteration.
+#pragma once
+
+#include <dicraster/element.hpp>
+#include <dicraster/math.hpp>
+
+#include <cmath>
+
+namespace dicraster {
+
+struct NewtonSettings {
+    double step_tolerance = 1e-13;        // stop when max |delta xi| is below this (parent units)
+    double residual_tolerance_px = 1e-8;  // accept when |R| / W * f is below this (pixels)
+    double det_tolerance = 1e-12;         // reject |det J| (pixels^2 per parent unit^2) below this
+    double max_step = 0.5;                // damping: longest Newton step (parent units)
+    int max_iterations = 24;
+    double focal = 1.0;                   // max(fx, fy): converts normalised residuals to pixels
+};
+
+struct InverseMapResult {
+    double xi = 0.0, eta = 0.0;
+    int iterations = 0;
+    bool converged = false;    // residual and determinant criteria met (domain not checked)
+    double residual_px = 0.0;  // |R| / W * focal at the solution
+    double depth = 0.0;        // W (camera-space z) of x_e(xi)
+};
+
+// Element data the solver needs: clip-space coordinates of its nodes, structure of arrays.
+template <ElementType T>
+struct ClipNodes {
+    static constexpr int kNodes = ElementTraits<T>::kNodes;
+    double X[kNodes], Y[kNodes], W[kNodes];
+};
+
+// Newton on eq. 26 from `seed`. Damped (step length capped at max_step) so that a seed far from the
+// root cannot jump across the element. Failures are results, not errors.
+template <ElementType T>
+inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double xn, double yn,
+                                               double seed_xi, double seed_eta,
+                                               const NewtonSettings& s) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    double a[n], b[n];
+    for (int i = 0; i < n; ++i) {
+        a[i] = xn * nodes.W[i] - nodes.X[i];
+        b[i] = yn * nodes.W[i] - nodes.Y[i];
+    }
+    InverseMapResult r;
+    double xi = seed_xi, eta = seed_eta;
+    double N[n], dxi[n], deta[n];
+    bool step_small = false;
+    int it = 0;
+    for (; it < s.max_iterations; ++it) {
+        ElementTraits<T>::shape(xi, eta, N);
+        ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
+        double rx = 0, ry = 0, j00 = 0, j01 = 0, j10 = 0, j11 = 0;
+        for (int i = 0; i < n; ++i) {
+            rx += N[i] * a[i];
+            ry += N[i] * b[i];
+            j00 += dxi[i] * a[i];
+            j01 += deta[i] * a[i];
+            j10 += dxi[i] * b[i];
+            j11 += deta[i] * b[i];
+        }
+        const double det = j00 * j11 - j01 * j10;
+        if (!(det != 0.0) || !std::isfinite(det)) break;
+        double dx = (j11 * rx - j01 * ry) / det;
+        double dy = (j00 * ry - j10 * rx) / det;
+        const double len = std::fmax(std::fabs(dx), std::fabs(dy));
+        if (len > s.max_step) {
+            dx *= s.max_step / len;
+            dy *= s.max_step / len;
+        }
+        xi -= dx;
+        eta -= dy;
+        if (len < s.step_tolerance) {
+            step_small = true;
+            ++it;
+            break;
+        }
+    }
+    r.xi = xi;
+    r.eta = eta;
+    r.iterations = it;
+    // Final acceptance at the returned point: residual, Jacobian determinant (both in pixels).
+    ElementTraits<T>::shape(xi, eta, N);
+    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
+    double rx = 0, ry = 0, w = 0, j00 = 0, j01 = 0, j10 = 0, j11 = 0;
+    for (int i = 0; i < n; ++i) {
+        rx += N[i] * a[i];
+        ry += N[i] * b[i];
+        w += N[i] * nodes.W[i];
+        j00 += dxi[i] * a[i];
+        j01 += deta[i] * a[i];
+        j10 += dxi[i] * b[i];
+        j11 += deta[i] * b[i];
+    }
+    r.depth = w;
+    if (!(w > 0.0)) return r;
+    const double to_px = s.focal / w;
+    r.residual_px = std::hypot(rx, ry) * to_px;
+    const double det_px = (j00 * j11 - j01 * j10) * to_px * to_px;
+    r.converged = (step_small || r.residual_px < s.residual_tolerance_px) &&
+                  r.residual_px < s.residual_tolerance_px && std::fabs(det_px) > s.det_tolerance &&
+                  std::isfinite(r.xi) && std::isfinite(r.eta);
+    return r;
+}
+
+}  // namespace dicraster

@@ -1,0 +1,103 @@
+// The renderer: geometry preparation (sec. 3.2), tile binning, the raster loop with a tile-local
+// sub-sample depth buffer (sec. 3.3) and the resolve (eq. 4).
+#pragma once
+
+#include <dicraster/camera.hpp>
+#include <dicraster/mesh.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace dicraster {
+
+struct RenderOptions {
+    int subsampling = 1;            // S sub-samples per pixel axis (S^2 per pixel), >= 1
+    int tile_size = 32;             // pixels per tile side
+    double background = 0.0;        // value of pixels no element covers
+    int threads = 0;                // 0 = all cores
+    bool cull_back_faces = true;    // sec. 3.2; disable for open surfaces seen from behind
+    bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
+    bool truth = false;             // fill Image::depth, mesh_id, element_id, parent
+    // Newton (eq. 27): iterate until the step is below step_tolerance (parent units) and accept a
+    // root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
+    // pixels^2 per parent unit^2 is above det_tolerance, and it lies inside the parent domain
+    // enlarged by domain_tolerance (parent units; keeps shared edges watertight).
+    double step_tolerance = 1e-13;
+    double residual_tolerance_px = 1e-8;
+    double det_tolerance = 1e-12;
+    double domain_tolerance = 1e-10;
+    int max_newton_iterations = 24;
+};
+
+// One rendered camera frame. Row 0 is the top of the sensor (OpenCV's row v = 0).
+struct Image {
+    int width = 0, height = 0, channels = 1;
+    std::vector<double> values;  // (row * width + column) * channels + c
+
+    // Truth arrays (RenderOptions::truth), per pixel, from the sub-sample nearest the pixel centre
+    // (index S/2 on each axis): camera-space depth (+inf = background), mesh and element index (−1
+    // = background) and the parent coordinate seen there.
+    std::vector<double> depth;
+    std::vector<std::int32_t> mesh_id;
+    std::vector<std::int64_t> element_id;
+    std::vector<double> parent;  // (xi, eta) pairs
+
+    double at(int row, int column, int c = 0) const {
+        return values[(static_cast<std::size_t>(row) * width + column) * channels + c];
+    }
+};
+
+// What the renderer did with the elements: nothing is dropped silently.
+struct RenderReport {
+    std::int64_t elements = 0;            // elements in the scene
+    std::int64_t behind_camera = 0;       // culled: a node at or behind the camera plane
+    std::int64_t back_facing = 0;         // culled by sec. 3.2's back-face test
+    std::int64_t off_sensor = 0;          // culled: hull misses every tile
+    std::int64_t degenerate = 0;          // skipped: zero projected area / det J <= 0 everywhere
+    std::int64_t rasterised = 0;          // elements sent to the raster loop
+    std::int64_t tile_overlaps = 0;       // element-tile overlaps after binning
+    std::int64_t samples_tested = 0;      // sensor points that reached the exact test
+    std::int64_t newton_failures = 0;     // Newton did not converge inside the hull
+    std::int64_t invalid_sensor_points = 0;  // distortion inverse failed or folds (camera)
+    double geometry_seconds = 0.0;
+    double raster_seconds = 0.0;
+};
+
+struct RenderResult {
+    Image image;
+    RenderReport report;
+};
+
+// Cancellation and progress: `progress(fraction)` is called from the rendering thread between
+// tiles; returning false cancels the render, which then throws Cancelled.
+using ProgressCallback = std::function<bool(double)>;
+
+class Cancelled : public std::runtime_error {
+public:
+    Cancelled() : std::runtime_error("render cancelled") {}
+};
+
+// A renderer for one camera. It caches what depends only on the camera and options (the inverse
+// distortion of every sensor point's tile bounds), so rendering a sequence reuses it.
+class Renderer {
+public:
+    Renderer(Camera camera, RenderOptions options);  // throws InputError for bad options
+    ~Renderer();
+    Renderer(Renderer&&) noexcept;
+    Renderer& operator=(Renderer&&) noexcept;
+
+    // Renders `frame` (0-based; a static mesh ignores it). Throws InputError for a bad scene or
+    // frame index, Cancelled if `progress` returns false.
+    RenderResult render(const Scene& scene, int frame = 0, const ProgressCallback& progress = {}) const;
+
+    const Camera& camera() const;
+    const RenderOptions& options() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dicraster

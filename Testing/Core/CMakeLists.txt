@@ -1,0 +1,12 @@
+add_executable(dicraster-core-tests
+  test_elements.cpp
+  test_camera.cpp
+  test_texture.cpp
+  test_render.cpp
+  test_validation.cpp
+)
+target_link_libraries(dicraster-core-tests PRIVATE DICRaster::Core GTest::gtest_main ${OpenCV_LIBS})
+target_include_directories(dicraster-core-tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(dicraster-core-tests PRIVATE -Wall -Wextra)
+include(GoogleTest)
+gtest_discover_tests(dicraster-core-tests DISCOVERY_TIMEOUT 60)
