@@ -32,3 +32,6 @@ if(DICRASTER_WITH_VTK)
   add_subdirectory(Python)
   add_subdirectory(Examples)
 endif()
+
+# build/env.sh: use the build tree from /usr/bin/python3, pvpython, pvbatch and paraview.
+include(cmake/DICRasterEnv.cmake)

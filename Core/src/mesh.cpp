@@ -1,1 +1,125 @@
-// placeholder
+#include <dicraster/mesh.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace dicraster {
+namespace {
+
+std::string meshLabel(const Mesh& mesh, std::size_t index) {
+    std::ostringstream os;
+    os << "mesh " << index;
+    if (!mesh.name.empty()) os << " ('" << mesh.name << "')";
+    return os.str();
+}
+
+[[noreturn]] void fail(const std::string& label, const std::string& what) {
+    throw InputError(label + ": " + what);
+}
+
+void requireFinite(const std::vector<double>& values, const std::string& label, const char* array) {
+    for (std::size_t i = 0; i < values.size(); ++i)
+        if (!std::isfinite(values[i]))
+            fail(label, std::string(array) + "[" + std::to_string(i) + "] is not finite (" +
+                            std::to_string(values[i]) + ")");
+}
+
+void requireSize(const std::vector<double>& values, std::size_t expected, const std::string& label,
+                 const char* array) {
+    if (values.size() != expected)
+        fail(label, std::string(array) + " has " + std::to_string(values.size()) +
+                        " values, expected " + std::to_string(expected));
+}
+
+void validateShader(const Mesh& mesh, const std::string& label) {
+    const auto nodes = static_cast<std::size_t>(mesh.nodeCount());
+    if (const auto* nodal = std::get_if<NodalShader>(&mesh.shader)) {
+        if (nodal->channels < 1 || nodal->channels > 8)
+            fail(label, "nodal shader has " + std::to_string(nodal->channels) +
+                            " channels; 1 to 8 are supported");
+        requireSize(nodal->values, nodes * nodal->channels, label, "nodal values");
+        requireFinite(nodal->values, label, "nodal values");
+    } else if (const auto* tex = std::get_if<TextureShader>(&mesh.shader)) {
+        if (!tex->texture) fail(label, "texture shader has no texture");
+        requireSize(tex->uv, nodes * 2, label, "texture coordinates");
+        requireFinite(tex->uv, label, "texture coordinates");
+    } else if (const auto* fn = std::get_if<AnalyticShader>(&mesh.shader)) {
+        for (std::size_t i = 0; i < fn->parameters.size(); ++i)
+            if (!std::isfinite(fn->parameters[i]))
+                fail(label, "analytic shader parameter " + std::to_string(i) + " is not finite");
+        if (fn->function == AnalyticFunction::Checkerboard && !(fn->parameters[2] > 0.0))
+            fail(label, "checkerboard square size (parameter 2) must be positive");
+        if (fn->domain == AnalyticDomain::Texture) {
+            requireSize(fn->uv, nodes * 2, label, "texture coordinates");
+            requireFinite(fn->uv, label, "texture coordinates");
+        }
+    }
+}
+
+}  // namespace
+
+int Scene::frameCount() const {
+    int frames = 1;
+    for (const auto& m : meshes) frames = std::max(frames, m.frameCount());
+    return frames;
+}
+
+int Scene::channels() const { return meshes.empty() ? 1 : shaderChannels(meshes.front().shader); }
+
+void validate(const Scene& scene) {
+    int animated_frames = 0;
+    std::size_t animated_mesh = 0;
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        const Mesh& mesh = scene.meshes[m];
+        const std::string label = meshLabel(mesh, m);
+        if (mesh.points.size() % 3 != 0)
+            fail(label, "points has " + std::to_string(mesh.points.size()) +
+                            " values, not a multiple of 3");
+        requireFinite(mesh.points, label, "points");
+        const int per = nodeCount(mesh.type);
+        if (mesh.connectivity.empty()) fail(label, "has no elements");
+        if (mesh.connectivity.size() % per != 0)
+            fail(label, "connectivity has " + std::to_string(mesh.connectivity.size()) +
+                            " entries, not a multiple of " + std::to_string(per) + " (" +
+                            std::string(elementName(mesh.type)) + ")");
+        const std::int64_t nodes = mesh.nodeCount();
+        for (std::size_t i = 0; i < mesh.connectivity.size(); ++i) {
+            const std::int64_t id = mesh.connectivity[i];
+            if (id < 0 || id >= nodes)
+                fail(label, "connectivity[" + std::to_string(i) + "] = " + std::to_string(id) +
+                                " is out of range (the mesh has " + std::to_string(nodes) + " nodes)");
+        }
+        for (std::size_t e = 0; e * per < mesh.connectivity.size(); ++e) {
+            const auto* c = mesh.connectivity.data() + e * per;
+            for (int i = 0; i < per; ++i)
+                for (int j = i + 1; j < per; ++j)
+                    if (c[i] == c[j])
+                        fail(label, "element " + std::to_string(e) + " uses node " +
+                                        std::to_string(c[i]) + " twice");
+        }
+        for (std::size_t f = 0; f < mesh.displacements.size(); ++f) {
+            const std::string array = "displacements[" + std::to_string(f) + "]";
+            requireSize(mesh.displacements[f], mesh.points.size(), label, array.c_str());
+            requireFinite(mesh.displacements[f], label, array.c_str());
+        }
+        if (!mesh.displacements.empty()) {
+            if (animated_frames == 0) {
+                animated_frames = mesh.frameCount();
+                animated_mesh = m;
+            } else if (animated_frames != mesh.frameCount()) {
+                fail(label, "has " + std::to_string(mesh.frameCount()) + " displacement frames but " +
+                                meshLabel(scene.meshes[animated_mesh], animated_mesh) + " has " +
+                                std::to_string(animated_frames));
+            }
+        }
+        validateShader(mesh, label);
+        if (shaderChannels(mesh.shader) != scene.channels())
+            fail(label, "shader has " + std::to_string(shaderChannels(mesh.shader)) +
+                            " channels but mesh 0 has " + std::to_string(scene.channels()) +
+                            "; all meshes of a scene must agree");
+    }
+}
+
+}  // namespace dicraster

@@ -1,1 +1,111 @@
-// placeholder
+#include "raster.hpp"
+
+#include "kernels/newton_projected_residual.hpp"
+#include "kernels/shade.hpp"
+#include "kernels/tri3_edge_function.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace dicraster::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void resetScratch(TileScratch& s, int channels, double background) {
+    const std::size_t count = s.samples.valid.size();
+    s.depth.assign(count, kInf);
+    s.winner.assign(count, -1);
+    s.xi.assign(count, 0.0);
+    s.eta.assign(count, 0.0);
+    s.value.assign(count * channels, background);
+}
+
+void writeBackgroundTruth(Image& image, std::size_t p) {
+    if (image.depth.empty()) return;
+    image.depth[p] = kInf;
+    image.mesh_id[p] = -1;
+    image.element_id[p] = -1;
+    image.parent[2 * p] = image.parent[2 * p + 1] = 0.0;
+}
+
+}  // namespace
+
+void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image) {
+    mapTileSamples(ctx.camera, ctx.grid, tile, s.samples);
+    const int channels = image.channels;
+    resetScratch(s, channels, ctx.background);
+
+    const std::int64_t begin = ctx.bins.offsets[tile], end = ctx.bins.offsets[tile + 1];
+    // Visibility: every overlap writes the depth buffer; the winner keeps its parent coordinate.
+    for (std::int64_t k = begin; k < end; ++k) {
+        const Overlap& o = ctx.bins.overlaps[k];
+        const auto local = static_cast<std::int32_t>(k - begin);
+        std::visit(
+            [&]<ElementType T>(const PreparedElements<T>& elements) {
+                const auto& el = elements[o.element];
+                if constexpr (T == ElementType::Tri3)
+                    coverTri3(el, o, local, s);
+                else
+                    coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, s);
+            },
+            ctx.scene.meshes[o.mesh].elements);
+    }
+    // Shading after visibility.
+    for (std::int64_t k = begin; k < end; ++k) {
+        const Overlap& o = ctx.bins.overlaps[k];
+        const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
+        std::visit(
+            [&]<ElementType T>(const PreparedElements<T>& elements) {
+                shade<T>(mesh, elements[o.element], static_cast<std::size_t>(o.element), o,
+                         static_cast<std::int32_t>(k - begin), channels, s);
+            },
+            mesh.elements);
+    }
+    // Resolve (eq. 4): the mean of the S x S sub-samples of each pixel.
+    int x0, y0, x1, y1;
+    ctx.grid.pixels(tile, x0, y0, x1, y1);
+    const int S = ctx.grid.S;
+    const double weight = 1.0 / (static_cast<double>(S) * S);
+    for (int py = y0; py < y1; ++py) {
+        for (int px = x0; px < x1; ++px) {
+            const std::size_t p = static_cast<std::size_t>(py) * image.width + px;
+            const int li = (px - x0) * S, lj = (py - y0) * S;
+            for (int c = 0; c < channels; ++c) {
+                double sum = 0.0;
+                for (int b = 0; b < S; ++b)
+                    for (int a = 0; a < S; ++a) sum += s.value[s.index(li + a, lj + b) * channels + c];
+                image.values[p * channels + c] = sum * weight;
+            }
+            if (ctx.truth) {
+                const std::size_t t = s.index(li + S / 2, lj + S / 2);
+                const std::int32_t w = s.winner[t];
+                if (w < 0) {
+                    writeBackgroundTruth(image, p);
+                } else {
+                    const Overlap& o = ctx.bins.overlaps[begin + w];
+                    const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
+                    image.depth[p] = s.depth[t];
+                    image.mesh_id[p] = mesh.mesh;
+                    image.element_id[p] = std::visit(
+                        [&](const auto& elements) { return elements[o.element].element; }, mesh.elements);
+                    image.parent[2 * p] = s.xi[t];
+                    image.parent[2 * p + 1] = s.eta[t];
+                }
+            }
+        }
+    }
+}
+
+void fillBackground(const RasterContext& ctx, int tile, Image& image) {
+    int x0, y0, x1, y1;
+    ctx.grid.pixels(tile, x0, y0, x1, y1);
+    for (int py = y0; py < y1; ++py)
+        for (int px = x0; px < x1; ++px) {
+            const std::size_t p = static_cast<std::size_t>(py) * image.width + px;
+            std::fill_n(image.values.begin() + p * image.channels, image.channels, ctx.background);
+            if (ctx.truth) writeBackgroundTruth(image, p);
+        }
+}
+
+}  // namespace dicraster::detail

@@ -1,1 +1,145 @@
-// placeholder
+#include <dicraster/render.hpp>
+
+#include "binning.hpp"
+#include "geometry.hpp"
+#include "raster.hpp"
+#include "sensor.hpp"
+
+#include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace dicraster {
+namespace {
+
+void validateOptions(const RenderOptions& o) {
+    auto fail = [](const std::string& what) { throw InputError("render options: " + what); };
+    if (o.subsampling < 1 || o.subsampling > 64)
+        fail("subsampling must be between 1 and 64 (got " + std::to_string(o.subsampling) + ")");
+    if (o.tile_size < 0) fail("tile_size must be >= 0 (got " + std::to_string(o.tile_size) + ")");
+    if (o.threads < 0) fail("threads must be >= 0 (got " + std::to_string(o.threads) + ")");
+    if (!std::isfinite(o.background)) fail("background is not finite");
+    for (auto [name, v] : {std::pair{"step_tolerance", o.step_tolerance},
+                           std::pair{"residual_tolerance_px", o.residual_tolerance_px},
+                           std::pair{"det_tolerance", o.det_tolerance},
+                           std::pair{"domain_tolerance", o.domain_tolerance}})
+        if (!(v >= 0.0) || !std::isfinite(v)) fail(std::string(name) + " must be finite and >= 0");
+    if (o.max_newton_iterations < 1) fail("max_newton_iterations must be >= 1");
+}
+
+int automaticTileSize(int S) { return std::max(4, 64 / S); }
+
+}  // namespace
+
+struct Renderer::Impl {
+    Camera camera;
+    RenderOptions options;
+    detail::TileGrid grid;
+    std::optional<detail::DistortedTileBounds> distorted;
+
+    Impl(Camera c, RenderOptions o)
+        : camera(std::move(c)),
+          options(o),
+          grid(camera.width(), camera.height(), o.subsampling,
+               o.tile_size > 0 ? o.tile_size : automaticTileSize(o.subsampling)) {
+        if (camera.isDistorted())
+            distorted = detail::computeDistortedTileBounds(camera, grid, options.threads);
+    }
+};
+
+Renderer::Renderer(Camera camera, RenderOptions options) {
+    validateOptions(options);
+    impl_ = std::make_unique<Impl>(std::move(camera), options);
+}
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+
+const Camera& Renderer::camera() const { return impl_->camera; }
+const RenderOptions& Renderer::options() const { return impl_->options; }
+
+RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress) const {
+    using clock = std::chrono::steady_clock;
+    validate(scene);
+    if (frame < 0 || frame >= scene.frameCount())
+        throw InputError("frame " + std::to_string(frame) + " is out of range (the scene has " +
+                         std::to_string(scene.frameCount()) + " frames)");
+    const Impl& im = *impl_;
+    const RenderOptions& opt = im.options;
+    RenderResult result;
+    RenderReport& report = result.report;
+    Image& image = result.image;
+    image.width = im.camera.width();
+    image.height = im.camera.height();
+    image.channels = scene.channels();
+    const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
+    image.values.resize(pixels * image.channels);
+    if (opt.truth) {
+        image.depth.resize(pixels);
+        image.mesh_id.resize(pixels);
+        image.element_id.resize(pixels);
+        image.parent.resize(2 * pixels);
+    }
+
+    const auto t0 = clock::now();
+    const detail::PreparedScene prepared = detail::prepareScene(scene, frame, im.camera, opt, report);
+    const detail::TileBins bins =
+        detail::binElements(prepared, im.grid, im.distorted ? &*im.distorted : nullptr, report);
+    std::int64_t prepared_count = 0;
+    for (const auto& m : prepared.meshes)
+        prepared_count += std::visit([](const auto& e) { return static_cast<std::int64_t>(e.size()); }, m.elements);
+    report.rasterised = prepared_count - report.off_sensor;
+    report.invalid_sensor_points = im.distorted ? im.distorted->invalid_samples : 0;
+    const auto t1 = clock::now();
+
+    const auto& K = im.camera.intrinsics();
+    const detail::RasterContext ctx{
+        im.camera, im.grid, prepared, bins,
+        NewtonSettings{.step_tolerance = opt.step_tolerance,
+                       .residual_tolerance_px = opt.residual_tolerance_px,
+                       .det_tolerance = opt.det_tolerance,
+                       .max_iterations = opt.max_newton_iterations,
+                       .focal = std::max(K.fx, K.fy)},
+        opt.domain_tolerance, opt.background, opt.truth};
+
+    const int tiles = im.grid.tileCount();
+    std::vector<std::uint8_t> is_active(tiles, 0);
+    for (int t : bins.active) is_active[t] = 1;
+    tbb::enumerable_thread_specific<detail::TileScratch> scratch;
+    std::atomic<bool> cancelled{false};
+    std::atomic<int> done{0};
+    const auto caller = std::this_thread::get_id();
+
+    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(0, tiles, [&](int t) {
+            if (cancelled.load(std::memory_order_relaxed)) return;
+            if (is_active[t])
+                detail::rasterTile(ctx, t, scratch.local(), image);
+            else
+                detail::fillBackground(ctx, t, image);
+            const int finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
+            if (progress && std::this_thread::get_id() == caller &&
+                !progress(static_cast<double>(finished) / tiles))
+                cancelled.store(true);
+        });
+    });
+    if (cancelled.load()) throw Cancelled();
+    for (const auto& s : scratch) {
+        report.samples_tested += s.counters.samples_tested;
+        report.newton_failures += s.counters.newton_failures;
+    }
+    const auto t2 = clock::now();
+    report.geometry_seconds = std::chrono::duration<double>(t1 - t0).count();
+    report.raster_seconds = std::chrono::duration<double>(t2 - t1).count();
+    return result;
+}
+
+}  // namespace dicraster

@@ -1,1 +1,275 @@
+// End-to-end rendering checked against independent analytic references: ray-plane intersection
+// for geometry and perspective-correct interpolation, OpenCV's undistortion for the distorted
+// camera, and exact sub-sample counting for the pixel convention.
+#include "test_scenes.hpp"
+
+#include <dicraster/render.hpp>
+
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+using namespace dicraster;
+using dicraster::testing::frontCamera;
+using dicraster::testing::gridMesh;
+
+namespace {
+
+// The tilted plane z = 10 + 0.3 x + 0.2 y over the parameter rectangle [-3, 3] x [-2, 2].
+Vec3 tiltedPlane(double x, double y) { return {x, y, 10.0 + 0.3 * x + 0.2 * y}; }
+double field(const Vec3& p) { return 2.0 * p.x() + 3.0 * p.y() + 1.0; }
+
+// Where the ray through normalised (xn, yn) meets the tilted plane.
+Vec3 rayHit(double xn, double yn) {
+    const double t = 10.0 / (1.0 - 0.3 * xn - 0.2 * yn);
+    return {t * xn, t * yn, t};
+}
+
+// Distance inside the rectangle (negative outside).
+double insideMargin(const Vec3& p) { return std::min(3.0 - std::fabs(p.x()), 2.0 - std::fabs(p.y())); }
+
+Mesh nodalPlane(ElementType type) {
+    Mesh mesh = gridMesh(type, 3, 2, -3, 3, -2, 2, tiltedPlane);
+    NodalShader s;
+    for (std::size_t i = 0; i < mesh.points.size(); i += 3)
+        s.values.push_back(field(Vec3(mesh.points[i], mesh.points[i + 1], mesh.points[i + 2])));
+    mesh.shader = s;
+    return mesh;
+}
+
+RenderOptions testOptions() {
+    RenderOptions o;
+    o.cull_back_faces = false;
+    o.background = -1.0;
+    o.truth = true;
+    return o;
+}
+
+class EveryElement : public ::testing::TestWithParam<ElementType> {};
+
+}  // namespace
+
+TEST_P(EveryElement, NodalFieldMatchesRayCast) {
+    const Camera camera = frontCamera(200, 150, 250.0);
+    Scene scene{{nodalPlane(GetParam())}};
+    const auto result = Renderer(camera, testOptions()).render(scene);
+    const auto& K = camera.intrinsics();
+    int inside = 0;
+    for (int v = 0; v < 150; ++v)
+        for (int u = 0; u < 200; ++u) {
+            const Vec3 p = rayHit((u - K.cx) / K.fx, (v - K.cy) / K.fy);
+            const double margin = insideMargin(p);
+            if (margin > 1e-6) {
+                ++inside;
+                ASSERT_NEAR(result.image.at(v, u), field(p), 1e-9) << "pixel " << u << "," << v;
+                ASSERT_NEAR(result.image.depth[v * 200 + u], p.z(), 1e-9);
+                ASSERT_EQ(result.image.mesh_id[v * 200 + u], 0);
+            } else if (margin < -1e-6) {
+                ASSERT_EQ(result.image.at(v, u), -1.0) << "pixel " << u << "," << v;
+                ASSERT_EQ(result.image.element_id[v * 200 + u], -1);
+            }
+        }
+    EXPECT_GT(inside, 10000);
+    EXPECT_EQ(result.report.newton_failures, 0);
+}
+
+TEST_P(EveryElement, TextureCoordinatesFollowTheSurface) {
+    const Camera camera = frontCamera(160, 120, 200.0);
+    Mesh mesh = gridMesh(GetParam(), 2, 2, -3, 3, -2, 2, tiltedPlane);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> grey(0.0, 255.0);
+    std::vector<double> texels(40 * 30);
+    for (auto& t : texels) t = grey(rng);
+    auto texture = std::make_shared<Texture>(40, 30, 1, texels);
+    TextureShader shader;
+    shader.texture = texture;
+    shader.kernel = TextureKernel::CatmullRom;
+    for (std::size_t i = 0; i < mesh.points.size(); i += 3)
+        shader.uv.insert(shader.uv.end(), {(mesh.points[i] + 3.0) / 6.0, (mesh.points[i + 1] + 2.0) / 4.0});
+    mesh.shader = shader;
+    const auto result = Renderer(camera, testOptions()).render(Scene{{mesh}});
+    const TextureSampler reference(*texture, TextureKernel::CatmullRom);
+    const auto& K = camera.intrinsics();
+    for (int v = 0; v < 120; ++v)
+        for (int u = 0; u < 160; ++u) {
+            const Vec3 p = rayHit((u - K.cx) / K.fx, (v - K.cy) / K.fy);
+            if (insideMargin(p) < 1e-6) continue;
+            double expected;
+            reference.sample((p.x() + 3.0) / 6.0, (p.y() + 2.0) / 4.0, &expected);
+            ASSERT_NEAR(result.image.at(v, u), expected, 1e-8) << "pixel " << u << "," << v;
+        }
+}
+
+TEST_P(EveryElement, DistortedCameraMatchesOpenCVUndistortion) {
+    const Camera camera = frontCamera(180, 140, 220.0, Distortion::brownConrady(-0.1, 0.02, 1e-3, -5e-4, 0.005));
+    Scene scene{{nodalPlane(GetParam())}};
+    const auto result = Renderer(camera, testOptions()).render(scene);
+    const auto& K = camera.intrinsics();
+    cv::Mat Kcv = (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+    cv::Mat dist = (cv::Mat_<double>(1, 5) << -0.1, 0.02, 1e-3, -5e-4, 0.005);
+    std::vector<cv::Point2d> pixels, normalised;
+    for (int v = 0; v < 140; ++v)
+        for (int u = 0; u < 180; ++u) pixels.emplace_back(u, v);
+    cv::undistortPoints(pixels, normalised, Kcv, dist, cv::noArray(), cv::noArray(),
+                            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-16));
+    int checked = 0;
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+        const int u = static_cast<int>(pixels[k].x), v = static_cast<int>(pixels[k].y);
+        const Vec3 p = rayHit(normalised[k].x, normalised[k].y);
+        if (insideMargin(p) < 1e-4) continue;
+        ++checked;
+        ASSERT_NEAR(result.image.at(v, u), field(p), 1e-6) << "pixel " << u << "," << v;
+    }
+    EXPECT_GT(checked, 5000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Core, EveryElement,
+                         ::testing::Values(ElementType::Tri3, ElementType::Tri6, ElementType::Quad4,
+                                           ElementType::Quad8, ElementType::Quad9),
+                         [](const auto& info) { return std::string(elementName(info.param)); });
+
+// Pixel convention: pixel u's centre is at x = u and its S sub-samples at u - 1/2 + (2k+1)/(2S).
+// A flat quad4 whose left edge images at x = 100.3 covers 1 of 4 sub-sample columns of pixel 100.
+TEST(Render, SubSamplePositionsFollowOpenCVPixelCentres) {
+    const Camera camera = frontCamera(200, 100, 500.0);
+    const auto& K = camera.intrinsics();
+    const double edge = (100.3 - K.cx) * 10.0 / K.fx;
+    Mesh mesh = gridMesh(ElementType::Quad4, 1, 1, edge, 50.0, -50.0, 50.0,
+                         [](double x, double y) { return Vec3(x, y, 10.0); });
+    mesh.shader = AnalyticShader{};
+    RenderOptions o = testOptions();
+    o.background = 0.0;
+    o.subsampling = 4;
+    const auto image = Renderer(camera, o).render(Scene{{mesh}}).image;
+    for (int v = 0; v < 100; ++v) {
+        EXPECT_EQ(image.at(v, 99), 0.0);
+        EXPECT_DOUBLE_EQ(image.at(v, 100), 0.25);
+        EXPECT_DOUBLE_EQ(image.at(v, 101), 1.0);
+    }
+}
+
+TEST(Render, NearestSurfaceWinsWhateverTheSceneOrder) {
+    const Camera camera = frontCamera(120, 100, 150.0);
+    auto plane = [](ElementType type, double z, double x0, double value) {
+        Mesh m = gridMesh(type, 2, 2, x0, x0 + 4, -2, 2, [z](double x, double y) { return Vec3(x, y, z); });
+        AnalyticShader s;
+        s.parameters[0] = value;
+        m.shader = s;
+        return m;
+    };
+    const Mesh front = plane(ElementType::Quad8, 10.0, -3.0, 1.0);
+    const Mesh rear = plane(ElementType::Tri3, 12.0, -1.0, 2.0);
+    RenderOptions o = testOptions();
+    const auto a = Renderer(camera, o).render(Scene{{front, rear}}).image;
+    const auto b = Renderer(camera, o).render(Scene{{rear, front}}).image;
+    const auto f = Renderer(camera, o).render(Scene{{front}}).image;
+    for (std::size_t p = 0; p < f.values.size(); ++p) {
+        if (f.values[p] == 1.0) {
+            ASSERT_EQ(a.values[p], 1.0);
+            ASSERT_EQ(b.values[p], 1.0);
+        }
+        ASSERT_EQ(a.values[p], b.values[p]);
+    }
+}
+
+TEST(Render, ThreadCountDoesNotChangeTheBits) {
+    const Camera camera = frontCamera(257, 131, 200.0, Distortion::brownConrady(0.05, 0.0, 0.0, 0.0));
+    Mesh mesh = gridMesh(ElementType::Quad8, 4, 3, -3, 3, -2, 2, [](double x, double y) {
+        return Vec3(x, y, 10.0 + 0.2 * x * x - 0.1 * y * y);
+    });
+    AnalyticShader s;
+    s.function = AnalyticFunction::Sinusoidal;
+    s.parameters = {0.5, 0.4, 3.0, 2.0, 0.1, 0.0};
+    mesh.shader = s;
+    RenderOptions o = testOptions();
+    o.subsampling = 3;
+    o.threads = 1;
+    const auto one = Renderer(camera, o).render(Scene{{mesh}}).image;
+    o.threads = 2;
+    const auto two = Renderer(camera, o).render(Scene{{mesh}}).image;
+    o.threads = 0;
+    o.tile_size = 7;
+    const auto small_tiles = Renderer(camera, o).render(Scene{{mesh}}).image;
+    ASSERT_EQ(one.values.size(), two.values.size());
+    EXPECT_EQ(std::memcmp(one.values.data(), two.values.data(), one.values.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(one.values.data(), small_tiles.values.data(), one.values.size() * sizeof(double)), 0);
+}
+
+TEST(Render, BackFacesAreCulledOnlyWhenAsked) {
+    const Camera camera = frontCamera(100, 100, 100.0);
+    // Counter-clockwise in (x, y) at z = 10: its normal +z points away from the camera.
+    Mesh mesh = gridMesh(ElementType::Tri6, 2, 2, -2, 2, -2, 2, [](double x, double y) { return Vec3(x, y, 10.0); });
+    RenderOptions o = testOptions();
+    o.cull_back_faces = true;
+    auto culled = Renderer(camera, o).render(Scene{{mesh}});
+    EXPECT_EQ(culled.report.back_facing, 8);
+    EXPECT_EQ(culled.image.at(50, 50), -1.0);
+    o.cull_back_faces = false;
+    auto shown = Renderer(camera, o).render(Scene{{mesh}});
+    EXPECT_EQ(shown.report.back_facing, 0);
+    EXPECT_EQ(shown.image.at(50, 50), 1.0);
+}
+
+TEST(Render, ReportCountsCulledAndDegenerateElements) {
+    const Camera camera = frontCamera(64, 64, 64.0);
+    Mesh mesh;
+    mesh.type = ElementType::Tri3;
+    mesh.points = {-1, -1, 5, 1, -1, 5, 0, 1, 5,  // visible
+                   -1, -1, -5, 1, -1, -5, 0, 1, -5,  // behind the camera
+                   0, 0, 5, 1, 1, 5, 2, 2, 5,  // collinear: zero area
+                   100, 100, 5, 101, 100, 5, 100, 101, 5};  // off the sensor
+    mesh.connectivity = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+    RenderOptions o = testOptions();
+    const auto r = Renderer(camera, o).render(Scene{{mesh}}).report;
+    EXPECT_EQ(r.elements, 4);
+    EXPECT_EQ(r.behind_camera, 1);
+    EXPECT_EQ(r.degenerate, 1);
+    EXPECT_EQ(r.off_sensor, 1);
+    EXPECT_EQ(r.rasterised, 1);
+}
+
+TEST(Render, LambertianFollowsTheSurfaceNormal) {
+    const Camera camera = frontCamera(80, 60, 100.0);
+    Mesh mesh = gridMesh(ElementType::Quad9, 2, 2, -2, 2, -2, 2, tiltedPlane);
+    AnalyticShader s;
+    s.function = AnalyticFunction::Lambertian;
+    s.parameters = {0.1, 2.0, 0.0, 0.0, 1.0, 0.0};  // light travelling along +z
+    mesh.shader = s;
+    const auto image = Renderer(camera, testOptions()).render(Scene{{mesh}}).image;
+    const double cosine = 1.0 / std::sqrt(1.0 + 0.09 + 0.04);
+    EXPECT_NEAR(image.at(30, 40), 0.1 + 2.0 * cosine, 1e-12);
+}
+
+TEST(Render, ProgressCanCancel) {
+    const Camera camera = frontCamera(256, 256, 200.0);
+    Scene scene{{nodalPlane(ElementType::Quad8)}};
+    RenderOptions o = testOptions();
+    o.threads = 1;
+    int calls = 0;
+    EXPECT_THROW(Renderer(camera, o).render(scene, 0, [&](double) { return ++calls < 3; }), Cancelled);
+    EXPECT_EQ(calls, 3);
+    double last = 0.0;
+    Renderer(camera, o).render(scene, 0, [&](double f) { last = f; return true; });
+    EXPECT_DOUBLE_EQ(last, 1.0);
+}
+
+TEST(Render, DisplacementsMoveTheMeshPerFrame) {
+    const Camera camera = frontCamera(100, 80, 100.0);
+    Mesh mesh = gridMesh(ElementType::Quad4, 1, 1, -1, 1, -1, 1, [](double x, double y) { return Vec3(x, y, 10.0); });
+    const auto n = mesh.points.size();
+    mesh.displacements = {std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+    for (std::size_t i = 0; i < n; i += 3) mesh.displacements[1][i] = 1.0;  // +1 along x
+    RenderOptions o = testOptions();
+    o.background = 0.0;
+    const Renderer renderer(camera, o);
+    Scene scene{{mesh}};
+    const auto f0 = renderer.render(scene, 0).image, f1 = renderer.render(scene, 1).image;
+    // x = 1.5 world at z = 10 images at u = cx + 15: outside at frame 0, inside at frame 1.
+    const int u = static_cast<int>(std::lround(camera.intrinsics().cx + 15.0));
+    EXPECT_EQ(f0.at(40, u), 0.0);
+    EXPECT_EQ(f1.at(40, u), 1.0);
+    EXPECT_THROW(renderer.render(scene, 2), InputError);
+}

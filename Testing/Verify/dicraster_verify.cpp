@@ -1,1 +1,680 @@
-int main() { return 0; }
+// dicraster-verify: the paper's verification cases (sec. 4) plus a camera check against OpenCV.
+//
+//   V1      Newton solver reprojection error (Table 1), header-only solver vs independent forward map
+//   V2      single-element silhouettes (Tables 2-3) vs Green's-theorem area/centroid and a
+//           winding-number reference mask
+//   V3      sub-sample refinement: RMSE vs SS = 32 must fall monotonically with SS
+//   V4      visibility of two overlapping meshes of different element orders
+//   camera  Camera::project / normalisedFromPixel vs cv::projectPoints / cv::undistortPoints
+//
+// Usage: dicraster-verify [--case V1|V2|V3|V4|camera]...   (default: all). Exit 1 if any row fails.
+#include "references.hpp"
+
+#include <dicraster/camera.hpp>
+#include <dicraster/element.hpp>
+#include <dicraster/inverse_map.hpp>
+#include <dicraster/mesh.hpp>
+#include <dicraster/render.hpp>
+#include <dicraster/shader.hpp>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace verify;
+using ref::Elem;
+using ref::P2;
+using ref::P3;
+using ref::Variant;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+// All of the paper's cases: 5.3 um pixels, 50 mm focal length; lengths in millimetres.
+constexpr double kPixelMm = 5.3e-3;
+constexpr double kFocalMm = 50.0;
+constexpr double kF = kFocalMm / kPixelMm;  // fx = fy in pixels
+
+struct Tally {
+    int passed = 0, failed = 0;
+    const char* mark(bool ok) {
+        (ok ? passed : failed)++;
+        return ok ? "PASS" : "FAIL";
+    }
+} g_tally;
+
+// Error formatting as in the paper: below 1e-12 shown as "< 1e-12".
+std::string fmtErr(double v) {
+    char b[32];
+    if (!std::isfinite(v)) return "nan";
+    if (std::fabs(v) < 1e-12) return "< 1e-12";
+    std::snprintf(b, sizeof b, "%.2e", v);
+    return b;
+}
+
+dicraster::ElementType toCore(Elem e) {
+    switch (e) {
+        case Elem::Tri3: return dicraster::ElementType::Tri3;
+        case Elem::Tri6: return dicraster::ElementType::Tri6;
+        case Elem::Quad4: return dicraster::ElementType::Quad4;
+        case Elem::Quad8: return dicraster::ElementType::Quad8;
+        case Elem::Quad9: return dicraster::ElementType::Quad9;
+    }
+    return dicraster::ElementType::Tri3;
+}
+
+dicraster::Mat3 toMat3(const std::array<double, 9>& R) {
+    dicraster::Mat3 m;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m(i, j) = R[3 * i + j];
+    return m;
+}
+
+// Core camera with the same parameters as the reference pinhole.
+dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicraster::Distortion d = {}) {
+    dicraster::Intrinsics in;
+    in.fx = p.fx;
+    in.fy = p.fy;
+    in.cx = p.cx;
+    in.cy = p.cy;
+    in.skew = p.skew;
+    dicraster::Pose pose;
+    pose.R = toMat3(p.R);
+    pose.t = dicraster::Vec3(p.t[0], p.t[1], p.t[2]);
+    return dicraster::Camera(w, h, in, pose, std::move(d));
+}
+
+dicraster::Mesh coreMesh(const ref::RefMesh& m, double value, const char* name) {
+    dicraster::Mesh out;
+    out.name = name;
+    out.type = toCore(m.type);
+    for (const auto& p : m.nodes) out.points.insert(out.points.end(), {p.x, p.y, p.z});
+    out.connectivity.assign(m.conn.begin(), m.conn.end());
+    dicraster::AnalyticShader s;
+    s.function = dicraster::AnalyticFunction::Constant;
+    s.parameters = {value, 0, 0, 0, 0, 0};
+    out.shader = s;
+    return out;
+}
+
+dicraster::RenderOptions verifyOptions(int ss) {
+    dicraster::RenderOptions o;
+    o.subsampling = ss;
+    o.background = 0.0;
+    o.threads = 0;
+    o.cull_back_faces = false;
+    return o;
+}
+
+dicraster::Image render(const dicraster::Camera& cam, const dicraster::Scene& scene, int ss) {
+    dicraster::Renderer r(cam, verifyOptions(ss));
+    return r.render(scene).image;
+}
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// ===================================================================================================
+// V1: solver reprojection error
+// ===================================================================================================
+struct V1Stats {
+    long points = 0, recovered = 0;
+    double sum2 = 0, max = 0, iters = 0;
+};
+
+template <dicraster::ElementType T>
+V1Stats v1Run(Elem e, const std::vector<P3>& nodes, const ref::Pinhole& cam) {
+    dicraster::ClipNodes<T> clip;
+    for (int i = 0; i < ref::nodeCount(e); ++i) {
+        const P3 c = ref::toCamera(cam, nodes[i]);
+        clip.X[i] = c.x;
+        clip.Y[i] = c.y;
+        clip.W[i] = c.z;
+    }
+    dicraster::NewtonSettings ns;
+    ns.focal = std::max(cam.fx, cam.fy);
+    const auto seed = dicraster::ElementTraits<T>::kCentroid;
+    constexpr int kN = 100;  // 101 x 101 grid including the boundary
+    V1Stats s;
+    for (int i = 0; i <= kN; ++i) {
+        for (int j = 0; j <= kN; ++j) {
+            double xi, eta;
+            if (ref::isTriangle(e)) {
+                if (i + j > kN) continue;
+                xi = static_cast<double>(i) / kN;
+                eta = static_cast<double>(j) / kN;
+            } else {
+                xi = -1.0 + 2.0 * i / kN;
+                eta = -1.0 + 2.0 * j / kN;
+            }
+            const P2 p_true = ref::project(cam, ref::mapPoint(e, nodes.data(), xi, eta));
+            const P2 xn = ref::normalisedFromPixel(cam, p_true);
+            const auto r = dicraster::solveProjectedResidual<T>(clip, xn.x, xn.y, seed[0], seed[1], ns);
+            const P2 p_rec = ref::project(cam, ref::mapPoint(e, nodes.data(), r.xi, r.eta));
+            double eps = std::hypot(p_rec.x - p_true.x, p_rec.y - p_true.y);
+            if (!std::isfinite(eps)) eps = INFINITY;
+            ++s.points;
+            if (r.converged && ref::insideParent(e, r.xi, r.eta, 1e-10)) ++s.recovered;
+            s.sum2 += eps * eps;
+            s.max = std::max(s.max, eps);
+            s.iters += r.iterations;
+        }
+    }
+    return s;
+}
+
+void caseV1() {
+    std::printf("\n== V1: Newton solver reprojection error (paper Table 1) ==\n");
+    std::printf("Single element, L = 20 mm, tilted 30 deg about an in-plane axis at ~400 mm, camera\n"
+                "fx = fy = %.4f px; 101 x 101 parent grid incl. boundary; seed = parent centroid.\n"
+                "Bounds: recovered (converged, inside parent domain +-1e-10) = 100 %%; max eps < 1e-10 px\n"
+                "(regular, shear), < 1e-9 px (bulge).\n\n",
+                kF);
+    ref::Pinhole cam;
+    cam.fx = cam.fy = kF;
+    cam.cx = 1231.5;
+    cam.cy = 1027.5;
+    cam.R = ref::matMul(ref::rotY(3.0 * kDeg), ref::rotX(-2.0 * kDeg));
+    cam.t = {1.0, 0.5, 20.0};
+    const double L = 20.0;
+    const auto R_el = ref::matMul(ref::rotX(30.0 * kDeg), ref::rotZ(10.0 * kDeg));
+    const P3 centre{3.0, -2.0, 400.0};
+
+    std::printf("%-6s %-20s %6s %12s %12s %10s %11s %8s  %s\n", "Elem", "Case", "Points", "RMS eps[px]",
+                "Max eps[px]", "Mean its", "Recovered%", "Bound", "Result");
+    struct Row {
+        Elem e;
+        Variant v;
+    };
+    std::vector<Row> rows = {{Elem::Quad4, Variant::Regular}, {Elem::Quad4, Variant::Shear}};
+    for (Elem e : {Elem::Tri6, Elem::Quad8, Elem::Quad9})
+        for (Variant v : {Variant::Regular, Variant::Shear, Variant::BulgeIn, Variant::BulgeOut}) rows.push_back({e, v});
+    for (const auto& row : rows) {
+        auto planar = ref::singleElement(row.e, row.v);
+        // Centre the element's nodes about their mean so that the element sits at `centre`.
+        P2 mean;
+        for (const auto& p : planar) mean.x += p.x / planar.size(), mean.y += p.y / planar.size();
+        for (auto& p : planar) p = {(p.x - mean.x) * L, (p.y - mean.y) * L};
+        const auto nodes = ref::place(planar, R_el, centre);
+        V1Stats s;
+        switch (row.e) {
+            case Elem::Quad4: s = v1Run<dicraster::ElementType::Quad4>(row.e, nodes, cam); break;
+            case Elem::Tri6: s = v1Run<dicraster::ElementType::Tri6>(row.e, nodes, cam); break;
+            case Elem::Quad8: s = v1Run<dicraster::ElementType::Quad8>(row.e, nodes, cam); break;
+            case Elem::Quad9: s = v1Run<dicraster::ElementType::Quad9>(row.e, nodes, cam); break;
+            default: break;
+        }
+        const bool bulge = row.v == Variant::BulgeIn || row.v == Variant::BulgeOut;
+        const double bound = bulge ? 1e-9 : 1e-10;
+        const double rms = std::sqrt(s.sum2 / s.points);
+        const double frac = 100.0 * s.recovered / s.points;
+        const bool ok = s.recovered == s.points && s.max < bound;
+        std::string cname = ref::variantName(row.v);
+        if (bulge) {
+            char b[32];
+            std::snprintf(b, sizeof b, " %.2gL", ref::bulgeFraction(row.e, row.v));
+            cname += b;
+        }
+        std::printf("%-6s %-20s %6ld %12s %12s %10.3f %11.3f %8.0e  %s\n", ref::name(row.e), cname.c_str(), s.points,
+                    fmtErr(rms).c_str(), fmtErr(s.max).c_str(), s.iters / s.points, frac, bound, g_tally.mark(ok));
+    }
+}
+
+// ===================================================================================================
+// V2: single-element silhouettes
+// ===================================================================================================
+void caseV2() {
+    std::printf("\n== V2: single-element silhouettes (paper Tables 2-3) ==\n");
+    const int W = 1024, H = 1024;
+    ref::Pinhole cam;
+    cam.fx = cam.fy = kF;
+    cam.cx = (W - 1) / 2.0;
+    cam.cy = (H - 1) / 2.0;
+    cam.R = ref::matMul(ref::rotZ(7.0 * kDeg), ref::matMul(ref::rotX(4.0 * kDeg), ref::rotY(-3.0 * kDeg)));
+    cam.t = {5.0, -3.0, 100.0};
+    const double Z0 = 500.0;       // camera-space depth of the element plane (parallel to the sensor)
+    const double extent = 600.0;   // largest bounding-box side of each silhouette, pixels
+    const double amb_tol = 1e-9;   // pixel centres this close to the boundary are ambiguous
+    const double chord_tol = 1e-10;
+    std::printf("%dx%d sensor, SS = 1, constant shader; element in the plane z_cam = %.0f mm, rotated 20 deg,\n"
+                "area centroid on the optical axis, largest extent %.0f px; camera with a general pose.\n"
+                "Reference: Green's theorem (area: 2-pt Gauss, exact; moments: 3-pt Gauss, exact) and a\n"
+                "winding-number mask on the boundary polygon (chord error < %.0e px). 'Amb' = pixel centres\n"
+                "within %.0e px (+ chord error) of the boundary, excluded from the mismatch count.\n"
+                "Bounds: 0 mismatched pixels, |area err| <= 3e-3 %%.\n\n",
+                W, H, Z0, extent, chord_tol, amb_tol);
+    const dicraster::Camera core_cam = coreCamera(W, H, cam);
+    std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
+                "Cen.err r", "Area err%", "Mismatch", "Mism. %", "Amb", "Ref area%", "Result");
+    struct Row {
+        Elem e;
+        Variant v;
+    };
+    std::vector<Row> rows;
+    for (Elem e : {Elem::Tri3, Elem::Quad4, Elem::Tri6, Elem::Quad8, Elem::Quad9}) {
+        rows.push_back({e, Variant::Regular});
+        rows.push_back({e, Variant::Shear});
+        if (ref::isQuadratic(e)) {
+            rows.push_back({e, Variant::BulgeIn});
+            rows.push_back({e, Variant::BulgeOut});
+        }
+    }
+    std::vector<std::string> notes;
+    for (const auto& row : rows) {
+        // Planar element, unit edge, rotated 20 degrees.
+        auto planar = ref::singleElement(row.e, row.v);
+        const double c20 = std::cos(20 * kDeg), s20 = std::sin(20 * kDeg);
+        for (auto& p : planar) p = {c20 * p.x - s20 * p.y, s20 * p.x + c20 * p.y};
+        const auto gc = ref::greenAreaCentroid(row.e, planar);
+        const auto coarse = ref::elementOutline2D(row.e, planar, 500, 1.0);
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (const auto& s : coarse.segments) {
+            x0 = std::min(x0, s.a.x), x1 = std::max(x1, s.a.x);
+            y0 = std::min(y0, s.a.y), y1 = std::max(y1, s.a.y);
+        }
+        const double k = extent / std::max(x1 - x0, y1 - y0);
+        // Nodes: pixel design position -> world (back-projection at depth Z0) -> reference pixel.
+        ref::RefMesh mesh;
+        mesh.type = row.e;
+        std::vector<P2> px;
+        for (const auto& p : planar) {
+            const P2 design{cam.cx + k * (p.x - gc.cx), cam.cy + k * (p.y - gc.cy)};
+            const P3 w = ref::backProject(cam, design, Z0);
+            mesh.nodes.push_back(w);
+            px.push_back(ref::project(cam, w));
+        }
+        for (int i = 0; i < ref::nodeCount(row.e); ++i) mesh.conn.push_back(i);
+        const auto exact = ref::greenAreaCentroid(row.e, px);
+        const double area = std::fabs(exact.area);
+        const auto outline = ref::elementOutline2D(row.e, px, 2000, chord_tol);
+        const double poly_area = std::fabs(ref::shoelaceArea(outline));
+        bool ref_ok = std::fabs(poly_area - area) / area < 1e-8;
+        for (const auto& s : outline.segments)
+            if (s.a.x < 1 || s.a.x > W - 2 || s.a.y < 1 || s.a.y > H - 2) ref_ok = false;
+        const auto ref_cov = ref::windingCoverage(outline, W, H, 1);
+        const auto amb = ref::nearBoundaryPixels(outline, W, H, 1, amb_tol + outline.chord_error);
+        const std::set<std::int64_t> amb_set(amb.begin(), amb.end());
+
+        dicraster::Scene scene;
+        scene.meshes.push_back(coreMesh(mesh, 1.0, "element"));
+        dicraster::Image img;
+        std::string err;
+        try {
+            img = render(core_cam, scene, 1);
+        } catch (const std::exception& ex) {
+            err = ex.what();
+        }
+        std::string cname = ref::variantName(row.v);
+        if (!err.empty() || img.values.size() != static_cast<size_t>(W) * H) {
+            std::printf("%-6s %-14s render failed: %s  %s\n", ref::name(row.e), cname.c_str(), err.c_str(),
+                        g_tally.mark(false));
+            continue;
+        }
+        long count = 0, mismatch = 0, ref_count = 0;
+        double sx = 0, sy = 0;
+        std::vector<std::string> where;
+        for (int r = 0; r < H; ++r) {
+            for (int c = 0; c < W; ++c) {
+                const std::int64_t idx = static_cast<std::int64_t>(r) * W + c;
+                const bool in = img.values[idx] > 0.5;
+                const bool rin = ref_cov[idx] > 0.5;
+                ref_count += rin;
+                if (in) {
+                    ++count;
+                    sx += c;
+                    sy += r;
+                }
+                if (in != rin && !amb_set.count(idx)) {
+                    ++mismatch;
+                    if (where.size() < 6) {
+                        char b[96];
+                        std::snprintf(b, sizeof b, "(row %d, col %d: ref %d, got %.3g)", r, c, rin ? 1 : 0,
+                                      img.values[idx]);
+                        where.push_back(b);
+                    }
+                }
+            }
+        }
+        const double ex = sx / count - exact.cx, ey = sy / count - exact.cy;
+        const double area_err = 100.0 * (count - area) / area;
+        const double ref_area_err = 100.0 * (ref_count - area) / area;
+        const bool ok = ref_ok && mismatch == 0 && std::fabs(area_err) <= 3e-3;
+        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f  %s%s\n", ref::name(row.e), cname.c_str(),
+                    fmtErr(ex).c_str(), fmtErr(ey).c_str(), fmtErr(std::hypot(ex, ey)).c_str(), area_err, mismatch,
+                    100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, g_tally.mark(ok),
+                    ref_ok ? "" : " (reference self-check failed)");
+        if (!where.empty()) {
+            std::string n = std::string(ref::name(row.e)) + " " + cname + ": first mismatches";
+            for (const auto& w : where) n += " " + w;
+            notes.push_back(n);
+        }
+    }
+    for (const auto& n : notes) std::printf("  note: %s\n", n.c_str());
+}
+
+// ===================================================================================================
+// Meshes for V3 and V4
+// ===================================================================================================
+ref::RefMesh starMesh(Elem e, const ref::StarAnnulus& s, const std::array<double, 9>& R, const P3& t) {
+    ref::RefMesh m;
+    m.type = e;
+    const auto planar = ref::starAnnulusPlanar(s, e, m.conn);
+    m.nodes = ref::place(planar, R, t);
+    return m;
+}
+
+// ===================================================================================================
+// V3: sub-sample refinement
+// ===================================================================================================
+void caseV3() {
+    std::printf("\n== V3: sub-sample refinement (paper sec. 4.3, Fig. 9) ==\n");
+    const ref::StarAnnulus star;  // R = 10 mm, 5 lobes, amplitude 0.2, hole rho0 = 0.4, 3 x 40 cells
+    std::printf("Star-shaped annulus (R = %.0f mm, %d lobes, amplitude %.2f, hole at rho = %.1f), %d x %d cells\n"
+                "(triangles: each cell split in two); quadratic midside nodes on the curved outlines. Plane\n"
+                "tilted 25 deg about x and 15 deg about y; constant shader 255, background 0. RMSE [GL] of\n"
+                "SS = 1..16 against SS = 32. Bound: RMSE strictly decreasing with SS. Also reported (and\n"
+                "bounded): SS = 1 and SS = 2 images vs an independent winding-number reference on the\n"
+                "projected outline (pixels differing by > 1e-9 GL, excluding samples within 1e-9 px of it).\n\n",
+                star.R, star.lobes, star.amplitude, star.rho0, star.n_rho, star.n_theta);
+    const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
+    const int sss[6] = {1, 2, 4, 8, 16, 32};
+    std::printf("%-6s %-8s %5s %9s %9s %9s %9s %9s %8s %8s %6s  %s\n", "Elem", "Sensor", "Elems", "SS=1", "SS=2",
+                "SS=4", "SS=8", "SS=16", "Ref1 mis", "Ref2 mis", "t[s]", "Result");
+    for (const auto& res : std::vector<std::pair<int, int>>{{160, 100}, {640, 400}}) {
+        const int W = res.first, H = res.second;
+        ref::Pinhole cam;
+        cam.fx = cam.fy = kF;
+        cam.cx = (W - 1) / 2.0;
+        cam.cy = (H - 1) / 2.0;
+        const double span = 2.0 * star.R * (1.0 + star.amplitude);
+        const double Z = kF * span / (0.8 * H);  // outline spans ~80 % of the sensor height
+        const dicraster::Camera core_cam = coreCamera(W, H, cam);
+        for (Elem e : {Elem::Tri3, Elem::Tri6, Elem::Quad4, Elem::Quad8, Elem::Quad9}) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const auto mesh = starMesh(e, star, R_obj, {0.0, 0.0, Z});
+            dicraster::Scene scene;
+            scene.meshes.push_back(coreMesh(mesh, 255.0, "star"));
+            std::vector<dicraster::Image> img;
+            std::string err;
+            try {
+                for (int ss : sss) img.push_back(render(core_cam, scene, ss));
+            } catch (const std::exception& ex) {
+                err = ex.what();
+            }
+            if (!err.empty()) {
+                std::printf("%-6s %4dx%-3d render failed: %s  %s\n", ref::name(e), W, H, err.c_str(), g_tally.mark(false));
+                continue;
+            }
+            double rmse[5];
+            for (int k = 0; k < 5; ++k) {
+                double s2 = 0;
+                for (size_t p = 0; p < img[k].values.size(); ++p) {
+                    const double d = img[k].values[p] - img[5].values[p];
+                    s2 += d * d;
+                }
+                rmse[k] = std::sqrt(s2 / img[k].values.size());
+            }
+            bool mono = true;
+            for (int k = 0; k < 4; ++k) mono = mono && rmse[k + 1] < rmse[k];
+            // Independent reference at SS = 1 and 2.
+            const auto outline = ref::meshOutline(mesh, cam, 200, 1e-10);
+            long mis[2] = {0, 0};
+            for (int q = 0; q < 2; ++q) {
+                const int ss = sss[q];
+                const auto cov = ref::windingCoverage(outline, W, H, ss);
+                const auto amb = ref::nearBoundaryPixels(outline, W, H, ss, 1e-9 + outline.chord_error);
+                const std::set<std::int64_t> amb_set(amb.begin(), amb.end());
+                for (size_t p = 0; p < cov.size(); ++p)
+                    if (std::fabs(img[q].values[p] - 255.0 * cov[p]) > 1e-9 && !amb_set.count(p)) ++mis[q];
+            }
+            const bool ok = mono && mis[0] == 0 && mis[1] == 0;
+            char sz[16];
+            std::snprintf(sz, sizeof sz, "%dx%d", W, H);
+            std::printf("%-6s %-8s %5d %9.4f %9.4f %9.4f %9.4f %9.4f %8ld %8ld %6.1f  %s%s\n", ref::name(e), sz,
+                        mesh.elements(), rmse[0], rmse[1], rmse[2], rmse[3], rmse[4], mis[0], mis[1], seconds(t0),
+                        g_tally.mark(ok), mono ? "" : " (not monotonic)");
+        }
+    }
+}
+
+// ===================================================================================================
+// V4: visibility
+// ===================================================================================================
+void caseV4() {
+    std::printf("\n== V4: visibility of overlapping meshes (paper sec. 4.4) ==\n");
+    const int W = 640, H = 400;
+    ref::Pinhole cam;
+    cam.fx = cam.fy = kF;
+    cam.cx = (W - 1) / 2.0;
+    cam.cy = (H - 1) / 2.0;
+    ref::StarAnnulus front_s;  // 5 lobes
+    ref::StarAnnulus rear_s;
+    rear_s.lobes = 6;
+    rear_s.amplitude = 0.15;
+    rear_s.rho0 = 0.45;
+    const double span = 2.0 * front_s.R * (1.0 + front_s.amplitude);
+    const double Zf = kF * span / (0.7 * H);
+    const auto R_t = ref::rotX(20.0 * kDeg);
+    const P3 tf{-4.0, -1.0, Zf}, tr{5.0, 2.5, Zf + 40.0};
+    // The rear plane must lie behind the front plane along every ray: n . (tr - tf) > 0.
+    const double nz[3] = {R_t[2], R_t[5], R_t[8]};
+    const double sep = nz[0] * (tr.x - tf.x) + nz[1] * (tr.y - tf.y) + nz[2] * (tr.z - tf.z);
+    std::printf("%dx%d sensor. Front star annulus (value 255) in a plane tilted 20 deg at z ~ %.0f mm, rear\n"
+                "one (value 127.5, 6 lobes) in a parallel plane %.1f mm behind, offset so that they overlap and\n"
+                "the rear shows through the front's hole. Rendered with both meshes and with the front only.\n"
+                "Bounds: the set of pixels at 255 identical (count and set); no pixel of the front silhouette\n"
+                "(front-only > 0) changes by more than 127.5 x (1 - front coverage) or decreases; at SS = 1 the\n"
+                "two-mesh image equals the independent reference (front mask 255, else rear mask 127.5).\n\n",
+                W, H, Zf, sep);
+    const dicraster::Camera core_cam = coreCamera(W, H, cam);
+    std::printf("%-6s %-6s %3s %9s %9s %8s %9s %9s %9s  %s\n", "Front", "Rear", "SS", "Full(2)", "Full(F)", "SetDiff",
+                "Leak px", "Rear vis", "Ref mis", "Result");
+    const std::pair<Elem, Elem> pairs[] = {{Elem::Tri6, Elem::Tri3}, {Elem::Quad8, Elem::Quad4}, {Elem::Quad9, Elem::Quad8}};
+    for (const auto& pr : pairs) {
+        const auto front = starMesh(pr.first, front_s, R_t, tf);
+        const auto rear = starMesh(pr.second, rear_s, R_t, tr);
+        const auto fo = ref::meshOutline(front, cam, 200, 1e-10);
+        const auto ro = ref::meshOutline(rear, cam, 200, 1e-10);
+        for (int ss : {1, 4}) {
+            dicraster::Scene both, only;
+            both.meshes.push_back(coreMesh(front, 255.0, "front"));
+            both.meshes.push_back(coreMesh(rear, 127.5, "rear"));
+            only.meshes.push_back(coreMesh(front, 255.0, "front"));
+            dicraster::Image ib, io;
+            std::string err;
+            try {
+                ib = render(core_cam, both, ss);
+                io = render(core_cam, only, ss);
+            } catch (const std::exception& ex) {
+                err = ex.what();
+            }
+            if (!err.empty()) {
+                std::printf("%-6s %-6s %3d render failed: %s  %s\n", ref::name(pr.first), ref::name(pr.second), ss,
+                            err.c_str(), g_tally.mark(false));
+                continue;
+            }
+            long full_b = 0, full_o = 0, setdiff = 0, leak = 0, rear_vis = 0;
+            for (size_t p = 0; p < ib.values.size(); ++p) {
+                const bool fb = ib.values[p] == 255.0, fo_ = io.values[p] == 255.0;
+                full_b += fb;
+                full_o += fo_;
+                setdiff += fb != fo_;
+                const double f = io.values[p] / 255.0;  // front coverage fraction
+                const double d = ib.values[p] - io.values[p];
+                if (io.values[p] > 0 && (d < -1e-9 || d > 127.5 * (1.0 - f) + 1e-9)) ++leak;
+                if (d > 0) ++rear_vis;
+            }
+            long refmis = -1;
+            if (ss == 1) {
+                refmis = 0;
+                const auto cf = ref::windingCoverage(fo, W, H, 1);
+                const auto cr = ref::windingCoverage(ro, W, H, 1);
+                std::set<std::int64_t> amb;
+                for (auto p : ref::nearBoundaryPixels(fo, W, H, 1, 1e-9 + fo.chord_error)) amb.insert(p);
+                for (auto p : ref::nearBoundaryPixels(ro, W, H, 1, 1e-9 + ro.chord_error)) amb.insert(p);
+                for (size_t p = 0; p < cf.size(); ++p) {
+                    const double expect = cf[p] > 0.5 ? 255.0 : (cr[p] > 0.5 ? 127.5 : 0.0);
+                    if (ib.values[p] != expect && !amb.count(p)) ++refmis;
+                }
+            }
+            const bool ok = full_b == full_o && setdiff == 0 && leak == 0 && rear_vis > 0 && refmis <= 0;
+            char rm[24];
+            if (refmis < 0) std::snprintf(rm, sizeof rm, "-");
+            else std::snprintf(rm, sizeof rm, "%ld", refmis);
+            std::printf("%-6s %-6s %3d %9ld %9ld %8ld %9ld %9ld %9s  %s\n", ref::name(pr.first), ref::name(pr.second), ss,
+                        full_b, full_o, setdiff, leak, rear_vis, rm, g_tally.mark(ok));
+        }
+    }
+}
+
+// ===================================================================================================
+// Camera vs OpenCV
+// ===================================================================================================
+void caseCamera() {
+    std::printf("\n== Camera model vs OpenCV (cv::projectPoints, cv::undistortPoints with TermCriteria) ==\n");
+    const int W = 2464, H = 2056, step = 8;
+    std::printf("%dx%d sensor, every %dth pixel. Forward: Camera::project vs cv::projectPoints (CV_64F) for\n"
+                "world points on the rays of the sampled pixels. Inverse: Camera::normalisedFromPixel then\n"
+                "Camera::pixelFromNormalised round trip, and vs cv::undistortPoints (300 iterations). OpenCV\n"
+                "ignores the skew term, so with skew OpenCV gets an identity camera matrix and the intrinsics\n"
+                "are applied by hand. Bounds: forward < 1e-9 px, round trip < 1e-9 px, 100 %% valid, vs OpenCV\n"
+                "inverse < 1e-9 px.\n\n",
+                W, H, step);
+    struct Set {
+        const char* name;
+        std::vector<double> d;
+        double skew;
+    };
+    const std::vector<Set> sets = {{"none", {}, 0.0},
+                                   {"barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 0.0},
+                                   {"pincushion", {0.15, 0, 0, 0, 0}, 0.0},
+                                   {"skew", {}, 2.5},
+                                   {"skew+barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 2.5}};
+    std::printf("%-12s %7s %7s %10s %10s %10s %9s  %s\n", "Distortion", "f [mm]", "Points", "Fwd max", "Round max",
+                "vs OpenCV", "Valid %", "Result");
+    for (double f_mm : {50.0, 12.0}) {
+        for (const auto& set : sets) {
+            ref::Pinhole p;
+            p.fx = p.fy = f_mm / kPixelMm;
+            p.cx = 1231.7;
+            p.cy = 1027.3;
+            p.skew = set.skew;
+            p.R = ref::matMul(ref::rotZ(12 * kDeg), ref::matMul(ref::rotY(-8 * kDeg), ref::rotX(5 * kDeg)));
+            p.t = {-20.0, 15.0, 300.0};
+            std::string err;
+            double fwd = 0, rt = 0, vcv = 0;
+            long n = 0, valid = 0, fwd_missing = 0;
+            try {
+                const dicraster::Camera cam = coreCamera(W, H, p, dicraster::Distortion(set.d));
+                std::vector<cv::Point3d> obj;
+                std::vector<cv::Point2d> pix;
+                for (int v = 0; v < H; v += step)
+                    for (int u = 0; u < W; u += step) {
+                        pix.push_back({double(u), double(v)});
+                        obj.push_back([&] {
+                            const P3 w = ref::backProject(p, {double(u), double(v)}, 250.0 + 0.05 * (u + v));
+                            return cv::Point3d(w.x, w.y, w.z);
+                        }());
+                    }
+                n = static_cast<long>(pix.size());
+                // Forward.
+                cv::Mat Rm(3, 3, CV_64F), rvec, tvec = (cv::Mat_<double>(3, 1) << p.t[0], p.t[1], p.t[2]);
+                for (int i = 0; i < 9; ++i) Rm.at<double>(i / 3, i % 3) = p.R[i];
+                cv::Rodrigues(Rm, rvec);
+                cv::Mat K = (cv::Mat_<double>(3, 3) << p.fx, 0, p.cx, 0, p.fy, p.cy, 0, 0, 1);
+                const cv::Mat I = cv::Mat::eye(3, 3, CV_64F);
+                cv::Mat D(1, static_cast<int>(set.d.size()), CV_64F);
+                for (size_t i = 0; i < set.d.size(); ++i) D.at<double>(0, static_cast<int>(i)) = set.d[i];
+                const bool skew = set.skew != 0.0;
+                std::vector<cv::Point2d> proj;
+                cv::projectPoints(obj, rvec, tvec, skew ? I : K, D, proj);
+                for (size_t i = 0; i < obj.size(); ++i) {
+                    cv::Point2d q = proj[i];
+                    if (skew) q = {p.fx * q.x + p.skew * q.y + p.cx, p.fy * q.y + p.cy};
+                    const auto c = cam.project(dicraster::Vec3(obj[i].x, obj[i].y, obj[i].z));
+                    if (!c) {
+                        ++fwd_missing;
+                        fwd = INFINITY;
+                        continue;
+                    }
+                    fwd = std::max(fwd, std::hypot((*c)(0) - q.x, (*c)(1) - q.y));
+                }
+                // Inverse.
+                std::vector<cv::Point2d> src = pix, und;
+                if (skew)
+                    for (auto& q : src) {
+                        const double yd = (q.y - p.cy) / p.fy;
+                        q = {(q.x - p.cx - p.skew * yd) / p.fx, yd};
+                    }
+                cv::undistortPoints(src, und, skew ? I : K, D, cv::noArray(), cv::noArray(),
+                                    cv::TermCriteria(cv::TermCriteria::COUNT, 300, 0.0));
+                for (size_t i = 0; i < pix.size(); ++i) {
+                    const auto r = cam.normalisedFromPixel(dicraster::Vec2(pix[i].x, pix[i].y));
+                    if (!r.valid) continue;
+                    ++valid;
+                    const dicraster::Vec2 back = cam.pixelFromNormalised(r.normalised);
+                    rt = std::max(rt, std::hypot(back(0) - pix[i].x, back(1) - pix[i].y));
+                    vcv = std::max(vcv, p.fx * std::hypot(r.normalised(0) - und[i].x, r.normalised(1) - und[i].y));
+                }
+            } catch (const std::exception& ex) {
+                err = ex.what();
+            }
+            if (!err.empty()) {
+                std::printf("%-12s %7.0f failed: %s  %s\n", set.name, f_mm, err.c_str(), g_tally.mark(false));
+                continue;
+            }
+            const double vf = 100.0 * valid / n;
+            const bool ok = fwd < 1e-9 && rt < 1e-9 && vcv < 1e-9 && valid == n && fwd_missing == 0;
+            std::printf("%-12s %7.0f %7ld %10s %10s %10s %9.3f  %s\n", set.name, f_mm, n, fmtErr(fwd).c_str(),
+                        fmtErr(rt).c_str(), fmtErr(vcv).c_str(), vf, g_tally.mark(ok));
+        }
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::string> cases;
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--case") == 0 && i + 1 < argc) {
+            cases.push_back(argv[++i]);
+        } else if (std::strncmp(argv[i], "--case=", 7) == 0) {
+            cases.push_back(argv[i] + 7);
+        } else {
+            std::fprintf(stderr, "usage: %s [--case V1|V2|V3|V4|camera]...\n", argv[0]);
+            return 2;
+        }
+    }
+    if (cases.empty()) cases = {"V1", "V2", "V3", "V4", "camera"};
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& c : cases) {
+        const auto tc = std::chrono::steady_clock::now();
+        try {
+            if (c == "V1") caseV1();
+            else if (c == "V2") caseV2();
+            else if (c == "V3") caseV3();
+            else if (c == "V4") caseV4();
+            else if (c == "camera") caseCamera();
+            else {
+                std::fprintf(stderr, "unknown case '%s' (V1|V2|V3|V4|camera)\n", c.c_str());
+                return 2;
+            }
+        } catch (const std::exception& ex) {
+            std::printf("case %s aborted: %s  %s\n", c.c_str(), ex.what(), g_tally.mark(false));
+        }
+        std::printf("(%s: %.1f s)\n", c.c_str(), seconds(tc));
+    }
+    std::printf("\ndicraster-verify: %d passed, %d failed (%.1f s)\n", g_tally.passed, g_tally.failed, seconds(t0));
+    return g_tally.failed > 0 ? 1 : 0;
+}

@@ -7,6 +7,7 @@
 
 #include <dicraster/math.hpp>
 
+#include <limits>
 #include <vector>
 
 namespace dicraster {
@@ -37,10 +38,16 @@ public:
     double p1() const { return p1_; }
     double p2() const { return p2_; }
 
+    // Radius r* of the first radial fold, where d(r x_hat)/dr = 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6
+    // first reaches 0 (+inf if never). Inside it the radial model is one-to-one; undistort only
+    // returns roots with |x_n| < r*, so a ray from beyond the fold is never reported as valid.
+    double foldRadius() const { return foldRadius_; }
+
 private:
     std::vector<double> coefficients_;
     double k1_ = 0, k2_ = 0, k3_ = 0, p1_ = 0, p2_ = 0;
     bool identity_ = true;
+    double foldRadius_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace dicraster

@@ -14,7 +14,7 @@ namespace dicraster {
 
 struct RenderOptions {
     int subsampling = 1;            // S sub-samples per pixel axis (S^2 per pixel), >= 1
-    int tile_size = 32;             // pixels per tile side
+    int tile_size = 0;              // pixels per tile side; 0 = about 64 sub-samples a side
     double background = 0.0;        // value of pixels no element covers
     int threads = 0;                // 0 = all cores
     bool cull_back_faces = true;    // sec. 3.2; disable for open surfaces seen from behind
@@ -70,8 +70,9 @@ struct RenderResult {
     RenderReport report;
 };
 
-// Cancellation and progress: `progress(fraction)` is called from the rendering thread between
-// tiles; returning false cancels the render, which then throws Cancelled.
+// Cancellation and progress: `progress(fraction)` is called only on the thread that called render,
+// between tiles; returning false cancels the render (workers stop at their next tile), which then
+// throws Cancelled.
 using ProgressCallback = std::function<bool(double)>;
 
 class Cancelled : public std::runtime_error {

@@ -50,6 +50,8 @@ public:
     int height() const { return height_; }
     int channels() const { return channels_; }
     bool isPrefiltered() const { return prefiltered_; }
+    // The B-spline the coefficients are for; meaningful only when isPrefiltered().
+    TextureKernel prefilterKernel() const { return prefilter_kernel_; }
     const std::vector<double>& texels() const { return texels_; }
     double texel(int i, int j, int c) const {
         return texels_[(static_cast<std::size_t>(j) * width_ + i) * channels_ + c];

@@ -1,0 +1,85 @@
+// Geometry preparation for one frame and camera (sec. 3.2): deform, transform to clip space, cull,
+// build adaptive hulls (sec. 2.4) and gather node-major input into element-major records.
+//
+// Everything 2D here lives in *ideal raster space*: q = K x_n (eq. 7 applied to the undistorted
+// normalised coordinate). For an undistorted camera it is the sensor's raster space itself; for a
+// distorted one, sensor points are mapped into it once per tile (sensor.hpp), so edge functions,
+// hulls and Newton all work on the exact pinhole geometry.
+#pragma once
+
+#include <dicraster/camera.hpp>
+#include <dicraster/inverse_map.hpp>
+#include <dicraster/mesh.hpp>
+#include <dicraster/render.hpp>
+#include <dicraster/texture.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <variant>
+#include <vector>
+
+namespace dicraster::detail {
+
+struct Box2 {
+    double x0, y0, x1, y1;
+};
+
+// A line a x + b y + c scaled so that its value is the signed distance in pixels, positive inside.
+struct Line2 {
+    double a = 0, b = 0, c = 0;
+    double operator()(double x, double y) const { return a * x + b * y + c; }
+};
+
+// The adaptive hull (eq. 29) as the triangle fan of eq. 30 around the projected centroid: fan
+// triangle j is bounded by radial[j], radial[j + 1] (reversed) and outer[j]. `use_fan` is false
+// when the hull is not star-shaped about the centroid; then only the bounding box rejects.
+struct Hull {
+    static constexpr int kMax = 8;
+    int count = 0;
+    double x[kMax], y[kMax];
+    Line2 radial[kMax], outer[kMax];
+    bool use_fan = false;
+};
+
+template <ElementType T>
+struct PreparedElement {
+    static constexpr int kNodes = ElementTraits<T>::kNodes;
+    ClipNodes<T> clip;            // camera-space X, Y, W (= Z) of the nodes
+    double qx[kNodes], qy[kNodes];  // ideal raster positions of the nodes
+    Hull hull;
+    Box2 box;                     // ideal raster bounding box (hull, or padded nodes)
+    std::int64_t element = 0;     // index in the input mesh
+};
+
+template <ElementType T>
+using PreparedElements = std::vector<PreparedElement<T>>;
+
+using AnyPreparedElements =
+    std::variant<PreparedElements<ElementType::Tri3>, PreparedElements<ElementType::Tri6>,
+                 PreparedElements<ElementType::Quad4>, PreparedElements<ElementType::Quad8>,
+                 PreparedElements<ElementType::Quad9>>;
+
+enum class ShaderKind { Nodal, Texture, AnalyticParent, AnalyticTexture };
+
+// One mesh ready for the raster loop. Attributes are gathered element-major:
+// attributes[(i * nodes + node) * stride + c] for prepared element i.
+struct PreparedMesh {
+    int mesh = 0;  // index into Scene::meshes
+    ElementType type = ElementType::Tri3;
+    AnyPreparedElements elements;
+    ShaderKind shader = ShaderKind::AnalyticParent;
+    int stride = 0;
+    std::vector<double> attributes;
+    const AnalyticShader* analytic = nullptr;
+    std::optional<TextureSampler> sampler;
+};
+
+struct PreparedScene {
+    std::vector<PreparedMesh> meshes;
+    int channels = 1;
+};
+
+PreparedScene prepareScene(const Scene& scene, int frame, const Camera& camera,
+                           const RenderOptions& options, RenderReport& report);
+
+}  // namespace dicraster::detail

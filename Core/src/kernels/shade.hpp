@@ -1,0 +1,83 @@
+// Shading after visibility (sec. 3.4): each sub-sample is shaded once, by the element that won its
+// depth test, from the parent coordinate stored with it (eq. 31, 33, 34).
+#pragma once
+
+#include "../geometry.hpp"
+#include "tile_scratch.hpp"
+
+#include <dicraster/shader.hpp>
+
+namespace dicraster::detail {
+
+template <ElementType T>
+Vec3 surfaceNormalTowardsCamera(const PreparedElement<T>& el, double xi, double eta) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    double N[n], dxi[n], deta[n];
+    ElementTraits<T>::shape(xi, eta, N);
+    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
+    Vec3 p = Vec3::Zero(), a = Vec3::Zero(), b = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+        const Vec3 c(el.clip.X[i], el.clip.Y[i], el.clip.W[i]);
+        p += N[i] * c, a += dxi[i] * c, b += deta[i] * c;
+    }
+    Vec3 normal = a.cross(b);
+    const double len = normal.norm();
+    if (!(len > 0.0)) return Vec3(0, 0, -1);
+    normal /= len;
+    return normal.dot(p) > 0.0 ? Vec3(-normal) : normal;
+}
+
+template <ElementType T, ShaderKind Kind>
+void shadeSamples(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t element_index,
+                  const Overlap& o, std::int32_t k, int channels, TileScratch& s) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    const double* attr = mesh.attributes.data() + element_index * n * mesh.stride;
+    const bool lambertian = mesh.analytic && mesh.analytic->function == AnalyticFunction::Lambertian;
+    for (int j = o.y0; j < o.y1; ++j) {
+        for (int i = o.x0; i < o.x1; ++i) {
+            const std::size_t t = s.index(i, j);
+            if (s.winner[t] != k) continue;
+            double* out = s.value.data() + t * channels;
+            const double xi = s.xi[t], eta = s.eta[t];
+            double N[n];
+            ElementTraits<T>::shape(xi, eta, N);
+            if constexpr (Kind == ShaderKind::Nodal) {
+                for (int c = 0; c < channels; ++c) {
+                    double v = 0.0;
+                    for (int q = 0; q < n; ++q) v += N[q] * attr[q * channels + c];
+                    out[c] = v;
+                }
+            } else {
+                double u = 0.0, v = 0.0;
+                if constexpr (Kind != ShaderKind::AnalyticParent) {
+                    for (int q = 0; q < n; ++q) u += N[q] * attr[2 * q], v += N[q] * attr[2 * q + 1];
+                }
+                if constexpr (Kind == ShaderKind::Texture) {
+                    mesh.sampler->sample(u, v, out);
+                } else {
+                    const Vec3 normal = lambertian ? surfaceNormalTowardsCamera(el, xi, eta) : Vec3(0, 0, -1);
+                    const double a = Kind == ShaderKind::AnalyticParent ? xi : u;
+                    const double b = Kind == ShaderKind::AnalyticParent ? eta : v;
+                    out[0] = evaluateAnalytic(*mesh.analytic, a, b, normal);
+                }
+            }
+        }
+    }
+}
+
+template <ElementType T>
+void shade(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t element_index,
+           const Overlap& o, std::int32_t k, int channels, TileScratch& s) {
+    switch (mesh.shader) {
+        case ShaderKind::Nodal:
+            return shadeSamples<T, ShaderKind::Nodal>(mesh, el, element_index, o, k, channels, s);
+        case ShaderKind::Texture:
+            return shadeSamples<T, ShaderKind::Texture>(mesh, el, element_index, o, k, channels, s);
+        case ShaderKind::AnalyticParent:
+            return shadeSamples<T, ShaderKind::AnalyticParent>(mesh, el, element_index, o, k, channels, s);
+        case ShaderKind::AnalyticTexture:
+            return shadeSamples<T, ShaderKind::AnalyticTexture>(mesh, el, element_index, o, k, channels, s);
+    }
+}
+
+}  // namespace dicraster::detail

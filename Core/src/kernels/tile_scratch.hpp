@@ -1,0 +1,27 @@
+// Tile-local buffers of the raster loop (sec. 3.3): one entry per sub-sample of the tile.
+#pragma once
+
+#include "../sensor.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace dicraster::detail {
+
+struct TileCounters {
+    std::int64_t samples_tested = 0;
+    std::int64_t newton_failures = 0;
+};
+
+struct TileScratch {
+    TileSamples samples;
+    std::vector<double> depth;          // camera-space z of the nearest surface so far
+    std::vector<std::int32_t> winner;   // index of the winning overlap in the tile, -1 = none
+    std::vector<double> xi, eta;        // its parent coordinate (tri3: perspective-correct)
+    std::vector<double> value;          // shaded sub-samples, `channels` per sample
+    TileCounters counters;
+
+    std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * samples.nx + i; }
+};
+
+}  // namespace dicraster::detail

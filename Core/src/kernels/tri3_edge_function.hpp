@@ -1,0 +1,52 @@
+// tri3 coverage (Algorithm 2): raster-space edge functions (eq. 22), barycentrics (eq. 23) and
+// perspective-correct parent coordinates and depth.
+#pragma once
+
+#include "../geometry.hpp"
+#include "tile_scratch.hpp"
+
+namespace dicraster::detail {
+
+// Barycentric lambda_i = E_jk(q) / E_jk(q_i) is affine in q; tolerance in lambda units keeps
+// shared edges watertight (the depth test then keeps the first element in scene order).
+constexpr double kBarycentricTolerance = 1e-12;
+
+inline void coverTri3(const PreparedElement<ElementType::Tri3>& el, const Overlap& o, std::int32_t k,
+                      TileScratch& s) {
+    const double* x = el.qx;
+    const double* y = el.qy;
+    // lambda_i(q) = a_i qx + b_i qy + c_i from E_jk, (i, j, k) cyclic.
+    double a[3], b[3], c[3];
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3, l = (i + 2) % 3;
+        // E_jl(q) = (qx - xj)(yl - yj) - (qy - yj)(xl - xj)
+        const double ea = y[l] - y[j], eb = -(x[l] - x[j]);
+        const double ec = -x[j] * ea - y[j] * eb;
+        const double at_i = ea * x[i] + eb * y[i] + ec;
+        a[i] = ea / at_i, b[i] = eb / at_i, c[i] = ec / at_i;
+    }
+    const double iw0 = 1.0 / el.clip.W[0], iw1 = 1.0 / el.clip.W[1], iw2 = 1.0 / el.clip.W[2];
+    for (int j = o.y0; j < o.y1; ++j) {
+        for (int i = o.x0; i < o.x1; ++i) {
+            const std::size_t t = s.index(i, j);
+            if (!s.samples.valid[t]) continue;
+            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
+            const double l0 = a[0] * qx + b[0] * qy + c[0];
+            const double l1 = a[1] * qx + b[1] * qy + c[1];
+            const double l2 = a[2] * qx + b[2] * qy + c[2];
+            if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance)
+                continue;
+            // Hyperbolic interpolation: 1/W is affine in raster space.
+            const double p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
+            const double inv = p0 + p1 + p2;
+            const double z = 1.0 / inv;
+            if (!(z < s.depth[t])) continue;
+            s.depth[t] = z;
+            s.winner[t] = k;
+            s.xi[t] = p1 * z;
+            s.eta[t] = p2 * z;
+        }
+    }
+}
+
+}  // namespace dicraster::detail
