@@ -5,6 +5,7 @@
 #include "raster.hpp"
 #include "sensor.hpp"
 
+#include <hwy/targets.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
@@ -140,6 +141,22 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
     report.geometry_seconds = std::chrono::duration<double>(t1 - t0).count();
     report.raster_seconds = std::chrono::duration<double>(t2 - t1).count();
     return result;
+}
+
+void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
+                  const FrameSink& sink) {
+    validate(scene);
+    std::vector<Renderer> renderers;
+    renderers.reserve(cameras.size());
+    for (const Camera& c : cameras) renderers.emplace_back(c, options);
+    for (int f = 0; f < scene.frameCount(); ++f)
+        for (std::size_t c = 0; c < renderers.size(); ++c) sink(f, static_cast<int>(c), renderers[c].render(scene, f));
+}
+
+std::vector<std::string> simdTargets() {
+    std::vector<std::string> names;
+    for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
+    return names;
 }
 
 }  // namespace dicraster

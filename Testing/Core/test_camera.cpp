@@ -234,26 +234,33 @@ TEST(CameraInverse, AgreesWithOpenCVUndistortPointsIter) {
                                 criteria);
 
         // OpenCV's fixed-point iteration stops short of the root by an amount its own forward
-        // residual e reveals: |q_cv - q*| ~ |J^-1 e|. That is the tolerance, point by point.
+        // residual e reveals: |q_cv - q*| ~ |J^-1 e|. That is the tolerance, point by point; e comes
+        // from cv::projectPoints so that it does not depend on the code under test.
+        std::vector<cv::Point3d> rays;
+        for (const auto& q : out) rays.emplace_back(q.x, q.y, 1.0);
+        std::vector<cv::Point2d> reprojected;
+        cv::projectPoints(rays, cv::Vec3d::zeros(), cv::Vec3d::zeros(), K, cvDistortion(lens),
+                          reprojected);
         double maxDifference = 0.0, maxResidualCv = 0.0, worstRatio = 0.0;
+        std::size_t beyondTolerance = 0;
         for (std::size_t i = 0; i < grid.size(); ++i) {
             const InverseResult r = camera.normalisedFromPixel(grid[i]);
             ASSERT_TRUE(r.valid);
             const Vec2 qcv(out[i].x, out[i].y);
-            const Vec2 residual = camera.pixelFromNormalised(qcv) - grid[i];
+            const Vec2 residual(reprojected[i].x - in[i].x, reprojected[i].y - in[i].y);
             double J[4];
             camera.distortion().distort(r.normalised, J);
             Eigen::Matrix2d Jpix;
-            Jpix << kF * J[0] + lens.skew * J[2], kF * J[1] + lens.skew * J[3], kFy * J[2],
-                kFy * J[3];
+            Jpix << kF * J[0], kF * J[1], kFy * J[2], kFy * J[3];  // the skew was taken out of u
             const Vec2 predicted = Jpix.inverse() * residual;  // normalised error of q_cv
             const double difference = kF * (qcv - r.normalised).norm();  // in ideal pixels
             const double tolerance = 1e-9 + 1.1 * kF * predicted.norm();
-            EXPECT_LE(difference, tolerance) << "at pixel " << grid[i].transpose();
+            if (difference > tolerance) ++beyondTolerance;
             maxDifference = std::max(maxDifference, difference);
             maxResidualCv = std::max(maxResidualCv, residual.norm());
             worstRatio = std::max(worstRatio, difference / tolerance);
         }
+        EXPECT_EQ(beyondTolerance, 0u) << "worst difference/tolerance " << worstRatio;
         std::printf(
             "[vs undistortPointsIter] %-22s max |q - q_cv| = %.3g ideal px, OpenCV's own "
             "round-trip residual up to %.3g px, worst difference/tolerance = %.3g\n",

@@ -273,3 +273,17 @@ TEST(Render, DisplacementsMoveTheMeshPerFrame) {
     EXPECT_EQ(f1.at(40, u), 1.0);
     EXPECT_THROW(renderer.render(scene, 2), InputError);
 }
+
+TEST(Render, FramesTimesCamerasInFrameMajorOrder) {
+    Mesh mesh = gridMesh(ElementType::Quad4, 1, 1, -1, 1, -1, 1, [](double x, double y) { return Vec3(x, y, 10.0); });
+    mesh.displacements.assign(3, std::vector<double>(mesh.points.size(), 0.0));
+    const std::vector<Camera> cameras{frontCamera(40, 30, 50.0), frontCamera(20, 10, 50.0)};
+    std::vector<std::pair<int, int>> order;
+    renderFrames(Scene{{mesh}}, cameras, testOptions(), [&](int f, int c, RenderResult&& r) {
+        order.emplace_back(f, c);
+        EXPECT_EQ(r.image.width, cameras[c].width());
+    });
+    const std::vector<std::pair<int, int>> expected{{0, 0}, {0, 1}, {1, 0}, {1, 1}, {2, 0}, {2, 1}};
+    EXPECT_EQ(order, expected);
+    EXPECT_FALSE(simdTargets().empty());
+}

@@ -7,7 +7,9 @@
 //   V4      visibility of two overlapping meshes of different element orders
 //   camera  Camera::project / normalisedFromPixel vs cv::projectPoints / cv::undistortPoints
 //
-// Usage: dicraster-verify [--case V1|V2|V3|V4|camera]...   (default: all). Exit 1 if any row fails.
+// Usage: dicraster-verify [--case V1|V2|V3|V4|camera]... [--strict-area] [--raw] [--perturb PX]
+//   default: all cases. Exit 1 if any row fails. --perturb shifts Core's principal point by PX pixels
+//   to demonstrate that the checks detect a sub-pixel error (V2-V4 and camera must then fail).
 #include "references.hpp"
 
 #include <dicraster/camera.hpp>
@@ -24,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <set>
@@ -53,11 +56,17 @@ struct Tally {
     }
 } g_tally;
 
+// Options.
+bool g_strict_area = false;   // V2: the literal 3e-3 % area bound, even where the exact shape's own
+                              // pixel count misses it
+bool g_raw = false;           // print errors below 1e-12 instead of "< 1e-12"
+double g_perturb_px = 0.0;    // self-test: shift Core's principal point (the checks must then fail)
+
 // Error formatting as in the paper: below 1e-12 shown as "< 1e-12".
 std::string fmtErr(double v) {
     char b[32];
     if (!std::isfinite(v)) return "nan";
-    if (std::fabs(v) < 1e-12) return "< 1e-12";
+    if (std::fabs(v) < 1e-12 && !g_raw) return "< 1e-12";
     std::snprintf(b, sizeof b, "%.2e", v);
     return b;
 }
@@ -85,8 +94,8 @@ dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicraster::Dis
     dicraster::Intrinsics in;
     in.fx = p.fx;
     in.fy = p.fy;
-    in.cx = p.cx;
-    in.cy = p.cy;
+    in.cx = p.cx + g_perturb_px;
+    in.cy = p.cy + g_perturb_px;
     in.skew = p.skew;
     dicraster::Pose pose;
     pose.R = toMat3(p.R);
@@ -252,7 +261,10 @@ void caseV2() {
                 "Reference: Green's theorem (area: 2-pt Gauss, exact; moments: 3-pt Gauss, exact) and a\n"
                 "winding-number mask on the boundary polygon (chord error < %.0e px). 'Amb' = pixel centres\n"
                 "within %.0e px (+ chord error) of the boundary, excluded from the mismatch count.\n"
-                "Bounds: 0 mismatched pixels, |area err| <= 3e-3 %%.\n\n",
+                "Bounds: 0 mismatched pixels, |area err| <= 3e-3 %%. 'Ref area%%' is the area error of the\n"
+                "reference mask itself (pixel-count discretisation of the exact shape); where it exceeds the\n"
+                "bound too, the rendered count must equal the reference count instead (marked PASS*;\n"
+                "--strict-area applies the literal bound).\n\n",
                 W, H, Z0, extent, chord_tol, amb_tol);
     const dicraster::Camera core_cam = coreCamera(W, H, cam);
     std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
@@ -349,11 +361,13 @@ void caseV2() {
         const double ex = sx / count - exact.cx, ey = sy / count - exact.cy;
         const double area_err = 100.0 * (count - area) / area;
         const double ref_area_err = 100.0 * (ref_count - area) / area;
-        const bool ok = ref_ok && mismatch == 0 && std::fabs(area_err) <= 3e-3;
-        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f  %s%s\n", ref::name(row.e), cname.c_str(),
+        const bool area_lit = std::fabs(area_err) <= 3e-3;
+        const bool area_discr = !area_lit && !g_strict_area && std::fabs(ref_area_err) > 3e-3 && count == ref_count;
+        const bool ok = ref_ok && mismatch == 0 && (area_lit || area_discr);
+        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f  %s%s%s\n", ref::name(row.e), cname.c_str(),
                     fmtErr(ex).c_str(), fmtErr(ey).c_str(), fmtErr(std::hypot(ex, ey)).c_str(), area_err, mismatch,
                     100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, g_tally.mark(ok),
-                    ref_ok ? "" : " (reference self-check failed)");
+                    ok && area_discr ? "*" : "", ref_ok ? "" : " (reference self-check failed)");
         if (!where.empty()) {
             std::string n = std::string(ref::name(row.e)) + " " + cname + ": first mismatches";
             for (const auto& w : where) n += " " + w;
@@ -384,13 +398,14 @@ void caseV3() {
                 "(triangles: each cell split in two); quadratic midside nodes on the curved outlines. Plane\n"
                 "tilted 25 deg about x and 15 deg about y; constant shader 255, background 0. RMSE [GL] of\n"
                 "SS = 1..16 against SS = 32. Bound: RMSE strictly decreasing with SS. Also reported (and\n"
-                "bounded): SS = 1 and SS = 2 images vs an independent winding-number reference on the\n"
-                "projected outline (pixels differing by > 1e-9 GL, excluding samples within 1e-9 px of it).\n\n",
+                "bounded, 'Ref 1/2/4'): SS = 1, 2, 4 images vs an independent winding-number coverage of the\n"
+                "same sub-samples w.r.t. the projected outline (pixels differing by > 1e-9 GL, excluding\n"
+                "pixels with a sub-sample within 1e-9 px of the outline).\n\n",
                 star.R, star.lobes, star.amplitude, star.rho0, star.n_rho, star.n_theta);
     const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
     const int sss[6] = {1, 2, 4, 8, 16, 32};
-    std::printf("%-6s %-8s %5s %9s %9s %9s %9s %9s %8s %8s %6s  %s\n", "Elem", "Sensor", "Elems", "SS=1", "SS=2",
-                "SS=4", "SS=8", "SS=16", "Ref1 mis", "Ref2 mis", "t[s]", "Result");
+    std::printf("%-6s %-8s %5s %9s %9s %9s %9s %9s %10s %6s  %s\n", "Elem", "Sensor", "Elems", "SS=1", "SS=2",
+                "SS=4", "SS=8", "SS=16", "Ref 1/2/4", "t[s]", "Result");
     for (const auto& res : std::vector<std::pair<int, int>>{{160, 100}, {640, 400}}) {
         const int W = res.first, H = res.second;
         ref::Pinhole cam;
@@ -429,8 +444,8 @@ void caseV3() {
             for (int k = 0; k < 4; ++k) mono = mono && rmse[k + 1] < rmse[k];
             // Independent reference at SS = 1 and 2.
             const auto outline = ref::meshOutline(mesh, cam, 200, 1e-10);
-            long mis[2] = {0, 0};
-            for (int q = 0; q < 2; ++q) {
+            long mis[3] = {0, 0, 0};
+            for (int q = 0; q < 3; ++q) {
                 const int ss = sss[q];
                 const auto cov = ref::windingCoverage(outline, W, H, ss);
                 const auto amb = ref::nearBoundaryPixels(outline, W, H, ss, 1e-9 + outline.chord_error);
@@ -438,11 +453,12 @@ void caseV3() {
                 for (size_t p = 0; p < cov.size(); ++p)
                     if (std::fabs(img[q].values[p] - 255.0 * cov[p]) > 1e-9 && !amb_set.count(p)) ++mis[q];
             }
-            const bool ok = mono && mis[0] == 0 && mis[1] == 0;
-            char sz[16];
+            const bool ok = mono && mis[0] == 0 && mis[1] == 0 && mis[2] == 0;
+            char sz[16], ms[64];
             std::snprintf(sz, sizeof sz, "%dx%d", W, H);
-            std::printf("%-6s %-8s %5d %9.4f %9.4f %9.4f %9.4f %9.4f %8ld %8ld %6.1f  %s%s\n", ref::name(e), sz,
-                        mesh.elements(), rmse[0], rmse[1], rmse[2], rmse[3], rmse[4], mis[0], mis[1], seconds(t0),
+            std::snprintf(ms, sizeof ms, "%ld/%ld/%ld", mis[0], mis[1], mis[2]);
+            std::printf("%-6s %-8s %5d %9.4f %9.4f %9.4f %9.4f %9.4f %10s %6.1f  %s%s\n", ref::name(e), sz,
+                        mesh.elements(), rmse[0], rmse[1], rmse[2], rmse[3], rmse[4], ms, seconds(t0),
                         g_tally.mark(ok), mono ? "" : " (not monotonic)");
         }
     }
@@ -651,13 +667,25 @@ int main(int argc, char** argv) {
             cases.push_back(argv[++i]);
         } else if (std::strncmp(argv[i], "--case=", 7) == 0) {
             cases.push_back(argv[i] + 7);
+        } else if (std::strcmp(argv[i], "--raw") == 0) {
+            g_raw = true;
+        } else if (std::strcmp(argv[i], "--strict-area") == 0) {
+            g_strict_area = true;
+        } else if (std::strcmp(argv[i], "--perturb") == 0 && i + 1 < argc) {
+            g_perturb_px = std::atof(argv[++i]);
         } else {
-            std::fprintf(stderr, "usage: %s [--case V1|V2|V3|V4|camera]...\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [--case V1|V2|V3|V4|camera]... [--strict-area] [--raw] [--perturb PX]\n"
+                         "  --raw          print errors below 1e-12 as numbers\n"
+                         "  --strict-area  V2: apply the literal 3e-3 %% area bound everywhere\n"
+                         "  --perturb PX   self-test: shift Core's principal point by PX pixels (must fail)\n",
+                         argv[0]);
             return 2;
         }
     }
     if (cases.empty()) cases = {"V1", "V2", "V3", "V4", "camera"};
     const auto t0 = std::chrono::steady_clock::now();
+    if (g_perturb_px != 0.0)
+        std::printf("SELF-TEST: Core's principal point shifted by %g px; rendering cases must FAIL.\n", g_perturb_px);
     for (const auto& c : cases) {
         const auto tc = std::chrono::steady_clock::now();
         try {

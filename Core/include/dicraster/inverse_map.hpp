@@ -14,6 +14,7 @@ namespace dicraster {
 
 struct NewtonSettings {
     double step_tolerance = 1e-13;        // stop when max |delta xi| is below this (parent units)
+    double target_residual_px = 1e-11;    // stop when |R| / W * f is below this (pixels)
     double residual_tolerance_px = 1e-8;  // accept when |R| / W * f is below this (pixels)
     double det_tolerance = 1e-12;         // reject |det J| (pixels^2 per parent unit^2) below this
     double max_step = 0.5;                // damping: longest Newton step (parent units)
@@ -37,7 +38,10 @@ struct ClipNodes {
 };
 
 // Newton on eq. 26 from `seed`. Damped (step length capped at max_step) so that a seed far from the
-// root cannot jump across the element. Failures are results, not errors.
+// root cannot jump across the element. Stops as soon as the residual is below target_residual_px
+// (so the returned point reprojects to within that distance), or when the step falls below
+// step_tolerance; then accepts by residual_tolerance_px and det_tolerance. Failures are results,
+// not errors.
 template <ElementType T>
 inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double xn, double yn,
                                                double seed_xi, double seed_eta,
@@ -51,22 +55,37 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
     InverseMapResult r;
     double xi = seed_xi, eta = seed_eta;
     double N[n], dxi[n], deta[n];
-    bool step_small = false;
-    int it = 0;
-    for (; it < s.max_iterations; ++it) {
+    bool last = false;
+    for (int it = 0;; ++it) {
         ElementTraits<T>::shape(xi, eta, N);
         ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
-        double rx = 0, ry = 0, j00 = 0, j01 = 0, j10 = 0, j11 = 0;
+        double rx = 0, ry = 0, w = 0, j00 = 0, j01 = 0, j10 = 0, j11 = 0;
         for (int i = 0; i < n; ++i) {
             rx += N[i] * a[i];
             ry += N[i] * b[i];
+            w += N[i] * nodes.W[i];
             j00 += dxi[i] * a[i];
             j01 += deta[i] * a[i];
             j10 += dxi[i] * b[i];
             j11 += deta[i] * b[i];
         }
         const double det = j00 * j11 - j01 * j10;
-        if (!(det != 0.0) || !std::isfinite(det)) break;
+        r.xi = xi;
+        r.eta = eta;
+        r.iterations = it;
+        r.depth = w;
+        if (!(w > 0.0)) return r;  // behind the camera: no valid projection
+        // J_R = -W d(x_n)/d(xi) at a root, so |R| / W and det J_R / W^2 are image-plane
+        // quantities; times the focal length they are pixels.
+        const double to_px = s.focal / w;
+        r.residual_px = std::hypot(rx, ry) * to_px;
+        if (last || r.residual_px <= s.target_residual_px || it >= s.max_iterations) {
+            const double det_px = det * to_px * to_px;
+            r.converged = r.residual_px < s.residual_tolerance_px && std::fabs(det_px) > s.det_tolerance &&
+                          std::isfinite(xi) && std::isfinite(eta);
+            return r;
+        }
+        if (!(det != 0.0) || !std::isfinite(det)) return r;
         double dx = (j11 * rx - j01 * ry) / det;
         double dy = (j00 * ry - j10 * rx) / det;
         const double len = std::fmax(std::fabs(dx), std::fabs(dy));
@@ -76,37 +95,8 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         }
         xi -= dx;
         eta -= dy;
-        if (len < s.step_tolerance) {
-            step_small = true;
-            ++it;
-            break;
-        }
+        last = len < s.step_tolerance;  // evaluate once more at the final point, then stop
     }
-    r.xi = xi;
-    r.eta = eta;
-    r.iterations = it;
-    // Final acceptance at the returned point: residual, Jacobian determinant (both in pixels).
-    ElementTraits<T>::shape(xi, eta, N);
-    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
-    double rx = 0, ry = 0, w = 0, j00 = 0, j01 = 0, j10 = 0, j11 = 0;
-    for (int i = 0; i < n; ++i) {
-        rx += N[i] * a[i];
-        ry += N[i] * b[i];
-        w += N[i] * nodes.W[i];
-        j00 += dxi[i] * a[i];
-        j01 += deta[i] * a[i];
-        j10 += dxi[i] * b[i];
-        j11 += deta[i] * b[i];
-    }
-    r.depth = w;
-    if (!(w > 0.0)) return r;
-    const double to_px = s.focal / w;
-    r.residual_px = std::hypot(rx, ry) * to_px;
-    const double det_px = (j00 * j11 - j01 * j10) * to_px * to_px;
-    r.converged = (step_small || r.residual_px < s.residual_tolerance_px) &&
-                  r.residual_px < s.residual_tolerance_px && std::fabs(det_px) > s.det_tolerance &&
-                  std::isfinite(r.xi) && std::isfinite(r.eta);
-    return r;
 }
 
 }  // namespace dicraster

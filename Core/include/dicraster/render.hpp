@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace dicraster {
@@ -20,8 +21,8 @@ struct RenderOptions {
     bool cull_back_faces = true;    // sec. 3.2; disable for open surfaces seen from behind
     bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
     bool truth = false;             // fill Image::depth, mesh_id, element_id, parent
-    // Newton (eq. 27): iterate until the step is below step_tolerance (parent units) and accept a
-    // root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
+    // Newton (eq. 27): iterate until the residual is below 1e-11 px or the step below
+    // step_tolerance (parent units), and accept a root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
     // pixels^2 per parent unit^2 is above det_tolerance, and it lies inside the parent domain
     // enlarged by domain_tolerance (parent units; keeps shared edges watertight).
     double step_tolerance = 1e-13;
@@ -100,5 +101,15 @@ private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
+
+// Every frame of the scene through every camera, frame-major (frame 0 for all cameras, then frame
+// 1, ...): sink(frame, camera, result) receives each image as soon as it is done. Throws like
+// Renderer::render; an exception from the sink stops the sequence.
+using FrameSink = std::function<void(int frame, int camera, RenderResult&& result)>;
+void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
+                  const FrameSink& sink);
+
+// The SIMD instruction sets this machine supports, best first, as Highway names them.
+std::vector<std::string> simdTargets();
 
 }  // namespace dicraster

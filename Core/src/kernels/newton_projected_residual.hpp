@@ -43,6 +43,10 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
     constexpr auto seeds = fallbackSeeds<T>();
     constexpr double cxi = ElementTraits<T>::kCentroid[0], ceta = ElementTraits<T>::kCentroid[1];
     const bool use_fan = el.hull.use_fan;
+    // Seed from the last accepted neighbour: it is a few hundredths of the element away, so
+    // Newton converges in one or two steps instead of the centroid's three or four.
+    bool have_neighbour = false;
+    double nxi = cxi, neta = ceta;
     for (int j = o.y0; j < o.y1; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
@@ -50,7 +54,9 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
             if (use_fan && !insideFan(el.hull, s.samples.qx[t], s.samples.qy[t])) continue;
             ++s.counters.samples_tested;
             const double xn = s.samples.xn[t], yn = s.samples.yn[t];
-            InverseMapResult r = solveProjectedResidual<T>(el.clip, xn, yn, cxi, ceta, settings);
+            InverseMapResult r = solveProjectedResidual<T>(el.clip, xn, yn, nxi, neta, settings);
+            if (!r.converged && have_neighbour)
+                r = solveProjectedResidual<T>(el.clip, xn, yn, cxi, ceta, settings);
             for (std::size_t q = 0; !r.converged && q < seeds.size(); ++q)
                 r = solveProjectedResidual<T>(el.clip, xn, yn, seeds[q][0], seeds[q][1], settings);
             if (!r.converged) {
@@ -58,6 +64,9 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
                 continue;
             }
             if (!insideParentDomain<T>(r.xi, r.eta, domain_tolerance)) continue;
+            have_neighbour = true;
+            nxi = r.xi;
+            neta = r.eta;
             if (!(r.depth < s.depth[t])) continue;
             s.depth[t] = r.depth;
             s.winner[t] = k;
