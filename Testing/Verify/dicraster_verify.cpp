@@ -91,6 +91,8 @@ dicraster::Mat3 toMat3(const std::array<double, 9>& R) {
 
 // Core camera with the same parameters as the reference pinhole.
 dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicraster::Distortion d = {}) {
+    if (d.isIdentity() && (p.k1 != 0 || p.k2 != 0 || p.p1 != 0 || p.p2 != 0 || p.k3 != 0))
+        d = dicraster::Distortion::brownConrady(p.k1, p.k2, p.p1, p.p2, p.k3);
     dicraster::Intrinsics in;
     in.fx = p.fx;
     in.fy = p.fy;
@@ -490,8 +492,10 @@ void caseV4() {
                 "one (value 127.5, 6 lobes) in a parallel plane %.1f mm behind, offset so that they overlap and\n"
                 "the rear shows through the front's hole. Rendered with both meshes and with the front only.\n"
                 "Bounds: the set of pixels at 255 identical (count and set); no pixel of the front silhouette\n"
-                "(front-only > 0) changes by more than 127.5 x (1 - front coverage) or decreases; at SS = 1 the\n"
-                "two-mesh image equals the independent reference (front mask 255, else rear mask 127.5).\n\n",
+                "(front-only > 0) changes by more than 127.5 x (1 - front coverage) or decreases ('Leak'); the\n"
+                "two-mesh image equals the independent reference, per sub-sample 255 inside the front outline,\n"
+                "else 127.5 inside the rear one, else 0 ('Ref mis': pixels off by > 1e-9, excluding pixels with\n"
+                "a sub-sample within 1e-9 px of an outline).\n\n",
                 W, H, Zf, sep);
     const dicraster::Camera core_cam = coreCamera(W, H, cam);
     std::printf("%-6s %-6s %3s %9s %9s %8s %9s %9s %9s  %s\n", "Front", "Rear", "SS", "Full(2)", "Full(F)", "SetDiff",
@@ -531,25 +535,30 @@ void caseV4() {
                 if (io.values[p] > 0 && (d < -1e-9 || d > 127.5 * (1.0 - f) + 1e-9)) ++leak;
                 if (d > 0) ++rear_vis;
             }
-            long refmis = -1;
-            if (ss == 1) {
-                refmis = 0;
-                const auto cf = ref::windingCoverage(fo, W, H, 1);
-                const auto cr = ref::windingCoverage(ro, W, H, 1);
+            long refmis = 0;
+            {
+                const auto sf = ref::windingSamples(fo, W, H, ss);
+                const auto sr = ref::windingSamples(ro, W, H, ss);
                 std::set<std::int64_t> amb;
-                for (auto p : ref::nearBoundaryPixels(fo, W, H, 1, 1e-9 + fo.chord_error)) amb.insert(p);
-                for (auto p : ref::nearBoundaryPixels(ro, W, H, 1, 1e-9 + ro.chord_error)) amb.insert(p);
-                for (size_t p = 0; p < cf.size(); ++p) {
-                    const double expect = cf[p] > 0.5 ? 255.0 : (cr[p] > 0.5 ? 127.5 : 0.0);
-                    if (ib.values[p] != expect && !amb.count(p)) ++refmis;
+                for (auto p : ref::nearBoundaryPixels(fo, W, H, ss, 1e-9 + fo.chord_error)) amb.insert(p);
+                for (auto p : ref::nearBoundaryPixels(ro, W, H, ss, 1e-9 + ro.chord_error)) amb.insert(p);
+                const std::int64_t cols = static_cast<std::int64_t>(W) * ss;
+                for (int r = 0; r < H; ++r) {
+                    for (int c = 0; c < W; ++c) {
+                        double sum = 0.0;
+                        for (int a = 0; a < ss; ++a)
+                            for (int b = 0; b < ss; ++b) {
+                                const std::int64_t q = (static_cast<std::int64_t>(r) * ss + a) * cols + c * ss + b;
+                                sum += sf[q] ? 255.0 : (sr[q] ? 127.5 : 0.0);
+                            }
+                        const std::int64_t idx = static_cast<std::int64_t>(r) * W + c;
+                        if (std::fabs(ib.values[idx] - sum / (ss * ss)) > 1e-9 && !amb.count(idx)) ++refmis;
+                    }
                 }
             }
-            const bool ok = full_b == full_o && setdiff == 0 && leak == 0 && rear_vis > 0 && refmis <= 0;
-            char rm[24];
-            if (refmis < 0) std::snprintf(rm, sizeof rm, "-");
-            else std::snprintf(rm, sizeof rm, "%ld", refmis);
-            std::printf("%-6s %-6s %3d %9ld %9ld %8ld %9ld %9ld %9s  %s\n", ref::name(pr.first), ref::name(pr.second), ss,
-                        full_b, full_o, setdiff, leak, rear_vis, rm, g_tally.mark(ok));
+            const bool ok = full_b == full_o && setdiff == 0 && leak == 0 && rear_vis > 0 && refmis == 0;
+            std::printf("%-6s %-6s %3d %9ld %9ld %8ld %9ld %9ld %9ld  %s\n", ref::name(pr.first), ref::name(pr.second), ss,
+                        full_b, full_o, setdiff, leak, rear_vis, refmis, g_tally.mark(ok));
         }
     }
 }
@@ -654,6 +663,63 @@ void caseCamera() {
             const bool ok = fwd < 1e-9 && rt < 1e-9 && vcv < 1e-9 && valid == n && fwd_missing == 0;
             std::printf("%-12s %7.0f %7ld %10s %10s %10s %9.3f  %s\n", set.name, f_mm, n, fmtErr(fwd).c_str(),
                         fmtErr(rt).c_str(), fmtErr(vcv).c_str(), vf, g_tally.mark(ok));
+        }
+    }
+
+    // End to end: silhouettes through a distorted camera vs the independently distorted outline.
+    const int RW = 640, RH = 400;
+    const double f_mm = 4.0;
+    std::printf("\nRendering through the distorted camera: %dx%d sensor, f = %.0f mm (fx = %.1f px), star-annulus\n"
+                "mesh (as V3) tilted, off-centre and partly off the sensor. Reference: the mesh outline mapped by\n"
+                "the independent map, projection and Brown-Conrady model, winding-number coverage per sub-sample.\n"
+                "Bound: 0 pixels off by > 1e-9 (excluding pixels with a sub-sample within 1e-9 px of the outline).\n\n",
+                RW, RH, f_mm, f_mm / kPixelMm);
+    std::printf("%-12s %-6s %3s %9s %9s %6s %8s  %s\n", "Distortion", "Elem", "SS", "Covered", "Mismatch", "Amb", "Invalid",
+                "Result");
+    const ref::StarAnnulus star;
+    const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
+    for (const auto& set : sets) {
+        if (set.name == std::string("skew")) continue;
+        ref::Pinhole p;
+        p.fx = p.fy = f_mm / kPixelMm;
+        p.cx = (RW - 1) / 2.0 + 3.3;
+        p.cy = (RH - 1) / 2.0 - 2.1;
+        p.skew = set.skew;
+        if (!set.d.empty()) p.k1 = set.d[0], p.k2 = set.d[1], p.p1 = set.d[2], p.p2 = set.d[3], p.k3 = set.d[4];
+        const double span = 2.0 * star.R * (1.0 + star.amplitude);
+        const double Z = p.fx * span / (0.8 * RH);
+        const P3 t{120.0 * Z / p.fx, 40.0 * Z / p.fy, Z};
+        for (Elem e : {Elem::Tri6, Elem::Quad8}) {
+            const auto mesh = starMesh(e, star, R_obj, t);
+            const auto outline = ref::meshOutline(mesh, p, 200, 1e-10);
+            for (int ss : {1, 2}) {
+                dicraster::Scene scene;
+                scene.meshes.push_back(coreMesh(mesh, 255.0, "star"));
+                std::string err;
+                dicraster::RenderResult res;
+                try {
+                    dicraster::Renderer r(coreCamera(RW, RH, p), verifyOptions(ss));
+                    res = r.render(scene);
+                } catch (const std::exception& ex) {
+                    err = ex.what();
+                }
+                if (!err.empty()) {
+                    std::printf("%-12s %-6s %3d render failed: %s  %s\n", set.name, ref::name(e), ss, err.c_str(),
+                                g_tally.mark(false));
+                    continue;
+                }
+                const auto cov = ref::windingCoverage(outline, RW, RH, ss);
+                const auto amb = ref::nearBoundaryPixels(outline, RW, RH, ss, 1e-9 + outline.chord_error);
+                const std::set<std::int64_t> amb_set(amb.begin(), amb.end());
+                long mis = 0, covered = 0;
+                for (size_t q = 0; q < cov.size(); ++q) {
+                    covered += res.image.values[q] > 0;
+                    if (std::fabs(res.image.values[q] - 255.0 * cov[q]) > 1e-9 && !amb_set.count(q)) ++mis;
+                }
+                const bool ok = mis == 0 && covered > 1000 && res.report.invalid_sensor_points == 0;
+                std::printf("%-12s %-6s %3d %9ld %9ld %6zu %8lld  %s\n", set.name, ref::name(e), ss, covered, mis,
+                            amb.size(), static_cast<long long>(res.report.invalid_sensor_points), g_tally.mark(ok));
+            }
         }
     }
 }

@@ -219,7 +219,12 @@ P3 toWorld(const Pinhole& c, const P3& p) {
 P2 project(const Pinhole& c, const P3& world) {
     const P3 p = toCamera(c, world);
     const double xn = p.x / p.z, yn = p.y / p.z;
-    return {c.fx * xn + c.skew * yn + c.cx, c.fy * yn + c.cy};
+    // Brown-Conrady (eq. 9-10).
+    const double r2 = xn * xn + yn * yn;
+    const double radial = 1.0 + c.k1 * r2 + c.k2 * r2 * r2 + c.k3 * r2 * r2 * r2;
+    const double xd = xn * radial + 2.0 * c.p1 * xn * yn + c.p2 * (r2 + 2.0 * xn * xn);
+    const double yd = yn * radial + c.p1 * (r2 + 2.0 * yn * yn) + 2.0 * c.p2 * xn * yn;
+    return {c.fx * xd + c.skew * yd + c.cx, c.fy * yd + c.cy};
 }
 P2 normalisedFromPixel(const Pinhole& c, const P2& px) {
     const double yn = (px.y - c.cy) / c.fy;
@@ -381,7 +386,11 @@ double shoelaceArea(const Outline& o) {
     return 0.5 * a;
 }
 
-std::vector<double> windingCoverage(const Outline& o, int width, int height, int S) {
+namespace {
+// Calls span(row_of_samples, first_sample, end_sample) for every run of sub-samples along a sample
+// row whose winding number with respect to `o` is non-zero.
+template <class Span>
+void windingSpans(const Outline& o, int width, int height, int S, const Span& span) {
     const std::int64_t rows = static_cast<std::int64_t>(height) * S;
     const std::int64_t cols = static_cast<std::int64_t>(width) * S;
     struct Crossing {
@@ -400,30 +409,44 @@ std::vector<double> windingCoverage(const Outline& o, int width, int height, int
             per_row[j].push_back({s.a.x + (y - s.a.y) * slope, dir});
         }
     }
-    std::vector<std::uint32_t> count(static_cast<std::size_t>(width) * height, 0);
     for (std::int64_t j = 0; j < rows; ++j) {
         auto& c = per_row[j];
         if (c.empty()) continue;
         std::sort(c.begin(), c.end(), [](const Crossing& a, const Crossing& b) { return a.x < b.x; });
-        // wn(x) = sum of dir over crossings with x_c > x.
+        // wn(x) = sum of dir over crossings with x_c > x (Sunday's rule for a ray towards +x).
         int wn = 0;
         for (const auto& q : c) wn += q.dir;
-        const std::int64_t row = j / S;
-        std::int64_t i = 0;  // samples with coordinate <= c[k].x have not yet lost crossing k
+        std::int64_t i = 0;
         for (std::size_t k = 0; k <= c.size(); ++k) {
-            // Samples x in (c[k-1].x, c[k].x] have winding number wn.
+            // Samples with x in (c[k-1].x, c[k].x] have winding number wn.
             const std::int64_t end = (k < c.size()) ? firstAbove(c[k].x, S, cols) : cols;
-            if (wn != 0) {
-                for (std::int64_t q = i; q < end; ++q) ++count[static_cast<std::size_t>(row * width + q / S)];
-            }
+            if (wn != 0 && end > i) span(j, i, end);
             i = std::max(i, end);
             if (k < c.size()) wn -= c[k].dir;
         }
     }
+}
+}  // namespace
+
+std::vector<double> windingCoverage(const Outline& o, int width, int height, int S) {
+    std::vector<std::uint32_t> count(static_cast<std::size_t>(width) * height, 0);
+    windingSpans(o, width, height, S, [&](std::int64_t j, std::int64_t i0, std::int64_t i1) {
+        const std::int64_t row = j / S;
+        for (std::int64_t q = i0; q < i1; ++q) ++count[static_cast<std::size_t>(row * width + q / S)];
+    });
     std::vector<double> cov(count.size());
     const double inv = 1.0 / (static_cast<double>(S) * S);
     for (std::size_t p = 0; p < count.size(); ++p) cov[p] = count[p] * inv;
     return cov;
+}
+
+std::vector<std::uint8_t> windingSamples(const Outline& o, int width, int height, int S) {
+    const std::int64_t cols = static_cast<std::int64_t>(width) * S;
+    std::vector<std::uint8_t> m(static_cast<std::size_t>(cols) * height * S, 0);
+    windingSpans(o, width, height, S, [&](std::int64_t j, std::int64_t i0, std::int64_t i1) {
+        std::fill(m.begin() + j * cols + i0, m.begin() + j * cols + i1, std::uint8_t{1});
+    });
+    return m;
 }
 
 std::vector<std::int64_t> nearBoundaryPixels(const Outline& o, int width, int height, int S, double tol) {

@@ -40,18 +40,20 @@ bool insideParent(Elem e, double xi, double eta, double tol);
 // tri 0->1->2->0, quad 0->1->2->3->0).
 void edgeParent(Elem e, int k, double t, double& xi, double& eta);
 
-// Pinhole camera, OpenCV convention: x_cam = R x + t; u = fx x/z + skew y/z + cx, v = fy y/z + cy.
+// Pinhole camera, OpenCV convention: x_cam = R x + t; u = fx x/z + skew y/z + cx, v = fy y/z + cy,
+// optionally with Brown-Conrady distortion of (x/z, y/z) before the intrinsics (project() only).
 struct Pinhole {
     double fx = 1.0, fy = 1.0, cx = 0.0, cy = 0.0, skew = 0.0;
+    double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
     std::array<double, 9> R{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major world -> camera
     std::array<double, 3> t{0, 0, 0};
 };
 P3 toCamera(const Pinhole& c, const P3& world);
 P3 toWorld(const Pinhole& c, const P3& camera);
 P2 project(const Pinhole& c, const P3& world);
-// Inverse of the intrinsic matrix (K^-1): pixel -> ideal normalised coordinate.
+// Inverse of the intrinsic matrix (K^-1): pixel -> normalised coordinate (ignores distortion).
 P2 normalisedFromPixel(const Pinhole& c, const P2& pixel);
-// World point on the ray through `pixel` at camera-space depth z.
+// World point on the ray through `pixel` at camera-space depth z (ignores distortion).
 P3 backProject(const Pinhole& c, const P2& pixel, double z);
 
 // Rotation matrices (row-major) about the coordinate axes, angle in radians, and products.
@@ -119,6 +121,8 @@ double shoelaceArea(const Outline& o);
 // with Sunday's crossing rule along each sub-sample row (exactly the winding-number test of every
 // sub-sample, organised per row).
 std::vector<double> windingCoverage(const Outline& o, int width, int height, int S);
+// The same classification per sub-sample: (height S) x (width S), row-major, 1 = inside.
+std::vector<std::uint8_t> windingSamples(const Outline& o, int width, int height, int S);
 
 // Pixels (row-major indices) having a sub-sample within `tol` pixels of the polygon: the samples
 // whose classification is genuinely ambiguous at that tolerance.

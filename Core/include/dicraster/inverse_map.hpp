@@ -76,19 +76,23 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         r.depth = w;
         if (!(w > 0.0)) return r;  // behind the camera: no valid projection
         // J_R = -W d(x_n)/d(xi) at a root, so |R| / W and det J_R / W^2 are image-plane
-        // quantities; times the focal length they are pixels.
-        const double to_px = s.focal / w;
-        r.residual_px = std::hypot(rx, ry) * to_px;
-        if (last || r.residual_px <= s.target_residual_px || it >= s.max_iterations) {
+        // quantities; times the focal length they are pixels. (sqrt, not hypot: hypot's overflow
+        // guard costs more than the whole Newton step, and these values are far from overflow.)
+        const double r2 = rx * rx + ry * ry;
+        const double target = s.target_residual_px * w;
+        if (last || r2 * (s.focal * s.focal) <= target * target || it >= s.max_iterations) {
+            const double to_px = s.focal / w;
+            r.residual_px = std::sqrt(r2) * to_px;
             const double det_px = det * to_px * to_px;
             r.converged = r.residual_px < s.residual_tolerance_px && std::fabs(det_px) > s.det_tolerance &&
                           std::isfinite(xi) && std::isfinite(eta);
             return r;
         }
         if (!(det != 0.0) || !std::isfinite(det)) return r;
-        double dx = (j11 * rx - j01 * ry) / det;
-        double dy = (j00 * ry - j10 * rx) / det;
-        const double len = std::fmax(std::fabs(dx), std::fabs(dy));
+        const double inv_det = 1.0 / det;
+        double dx = (j11 * rx - j01 * ry) * inv_det;
+        double dy = (j00 * ry - j10 * rx) * inv_det;
+        const double len = std::fabs(dx) > std::fabs(dy) ? std::fabs(dx) : std::fabs(dy);
         if (len > s.max_step) {
             dx *= s.max_step / len;
             dy *= s.max_step / len;
