@@ -43,6 +43,9 @@ void validateShader(const Mesh& mesh, const std::string& label) {
         requireFinite(nodal->values, label, "nodal values");
     } else if (const auto* tex = std::get_if<TextureShader>(&mesh.shader)) {
         if (!tex->texture) fail(label, "texture shader has no texture");
+        if (tex->texture->isPrefiltered() && tex->texture->prefilterKernel() != tex->kernel)
+            fail(label, "texture holds B-spline coefficients prefiltered for another kernel than the "
+                        "shader's; sample it with the kernel it was prefiltered for");
         requireSize(tex->uv, nodes * 2, label, "texture coordinates");
         requireFinite(tex->uv, label, "texture coordinates");
     } else if (const auto* fn = std::get_if<AnalyticShader>(&mesh.shader)) {

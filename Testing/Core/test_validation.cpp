@@ -129,3 +129,15 @@ TEST(Validation, EmptySceneRendersBackground) {
     const auto image = Renderer(frontCamera(8, 8, 10.0), o).render(Scene{}).image;
     for (double v : image.values) EXPECT_EQ(v, 3.0);
 }
+
+TEST(Validation, PrefilteredTextureNeedsItsKernel) {
+    Mesh m = goodMesh();
+    TextureShader tex;
+    tex.texture = std::make_shared<Texture>(Texture(4, 4, 1, std::vector<double>(16, 1.0)).prefiltered(TextureKernel::CubicBSpline));
+    tex.kernel = TextureKernel::CatmullRom;
+    tex.uv.assign(m.nodeCount() * 2, 0.5);
+    m.shader = tex;
+    EXPECT_NE(renderError(Scene{{m}}).find("prefiltered for another kernel"), std::string::npos);
+    std::get<TextureShader>(m.shader).kernel = TextureKernel::CubicBSpline;
+    EXPECT_EQ(renderError(Scene{{m}}), "");
+}
