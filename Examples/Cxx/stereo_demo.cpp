@@ -238,6 +238,11 @@ int main(int argc, char** argv) {
                     static_cast<long long>(scene.meshes[0].nodeCount()), kFrames,
                     renderers.size(), kSensorWidth, kSensorHeight, kSubsampling, kTextureWidth,
                     kTextureHeight, setup_seconds);
+        std::string simd;
+        for (const std::string& target : dicraster::simdTargets()) {
+            simd += (simd.empty() ? "" : " ") + target;
+        }
+        std::printf("SIMD targets (best first): %s\n", simd.c_str());
 
         double render_seconds = 0.0, write_seconds = 0.0;
         int images = 0;
