@@ -63,6 +63,29 @@ void validateShader(const Mesh& mesh, const std::string& label) {
 
 }  // namespace
 
+Vec3 surfacePoint(const Mesh& mesh, std::int64_t element, double xi, double eta, int frame) {
+    if (element < 0 || element >= mesh.elementCount())
+        throw InputError("element " + std::to_string(element) + " is out of range (the mesh has " +
+                         std::to_string(mesh.elementCount()) + " elements)");
+    if (frame >= mesh.frameCount())
+        throw InputError("frame " + std::to_string(frame) + " is out of range (the mesh has " +
+                         std::to_string(mesh.frameCount()) + " frames)");
+    const double* disp = frame >= 0 && !mesh.displacements.empty() ? mesh.displacements[frame].data() : nullptr;
+    return dispatchElement(mesh.type, [&]<ElementType T>() {
+        constexpr int n = ElementTraits<T>::kNodes;
+        double N[n];
+        ElementTraits<T>::shape(xi, eta, N);
+        Vec3 p = Vec3::Zero();
+        for (int i = 0; i < n; ++i) {
+            const std::int64_t node = mesh.connectivity[element * n + i];
+            Vec3 x(mesh.points[3 * node], mesh.points[3 * node + 1], mesh.points[3 * node + 2]);
+            if (disp) x += Vec3(disp[3 * node], disp[3 * node + 1], disp[3 * node + 2]);
+            p += N[i] * x;
+        }
+        return p;
+    });
+}
+
 int Scene::frameCount() const {
     int frames = 1;
     for (const auto& m : meshes) frames = std::max(frames, m.frameCount());

@@ -2,7 +2,7 @@
 //
 // Uses only DICRaster's Core API (render.hpp and what it includes) and OpenCV's imgcodecs, which
 // writes the images. The scene:
-//   plate     100 mm x 60 mm in the world plane z = 0, centred on the origin, 40 x 24 quad8
+//   plate     70 mm x 42 mm in the world plane z = 0, centred on the origin, 40 x 24 quad8
 //             elements (VTK node order), texture coordinates s, t spanning [0, 1] over the plate;
 //   texture   procedural speckle (random smooth dark dots on a light background, fixed seed),
 //             2048 x 1229 texels, grey 0-255, sampled with Catmull-Rom;
@@ -50,8 +50,8 @@ double seconds(Clock::time_point since) {
 }
 
 // --- scene parameters -------------------------------------------------------------------------
-constexpr double kPlateWidth = 100.0;   // mm, along x
-constexpr double kPlateHeight = 60.0;   // mm, along y
+constexpr double kPlateWidth = 70.0;    // mm, along x: fits the 85 mm field of view at 500 mm
+constexpr double kPlateHeight = 42.0;   // mm, along y
 constexpr int kElementsX = 40;
 constexpr int kElementsY = 24;
 constexpr int kFrames = 8;

@@ -289,3 +289,27 @@ TEST(Render, FramesTimesCamerasInFrameMajorOrder) {
     EXPECT_EQ(order, expected);
     EXPECT_FALSE(simdTargets().empty());
 }
+
+// The truth arrays locate the material point: surfacePoint at the reported (element, xi) lies on
+// the pixel centre's ray.
+TEST(Render, TruthParentCoordinatesReprojectToThePixel) {
+    const Camera camera = frontCamera(120, 90, 110.0);
+    Mesh mesh = gridMesh(ElementType::Quad8, 3, 2, -3, 3, -2, 2, [](double x, double y) {
+        return Vec3(x, y, 10.0 + 0.1 * x * x + 0.05 * x * y);
+    });
+    const auto image = Renderer(camera, testOptions()).render(Scene{{mesh}}).image;
+    int checked = 0;
+    for (int v = 0; v < 90; v += 3)
+        for (int u = 0; u < 120; u += 3) {
+            const std::size_t p = static_cast<std::size_t>(v) * 120 + u;
+            if (image.element_id[p] < 0) continue;
+            const Vec3 x = surfacePoint(mesh, image.element_id[p], image.parent[2 * p], image.parent[2 * p + 1], 0);
+            const auto pixel = camera.project(x);
+            ASSERT_TRUE(pixel);
+            ASSERT_NEAR(pixel->x(), u, 1e-9);
+            ASSERT_NEAR(pixel->y(), v, 1e-9);
+            ++checked;
+        }
+    EXPECT_GT(checked, 250);
+    EXPECT_THROW(surfacePoint(mesh, 6, 0, 0, 0), InputError);
+}

@@ -35,6 +35,11 @@ struct Scene {
     int channels() const;
 };
 
+// World position of parent point (xi, eta) of `element` at `frame` (eq. 19 on the deformed nodes);
+// frame < 0 gives the reference configuration. What a truth image needs to know where a pixel's
+// material point was and is. Throws InputError for an element or frame index out of range.
+Vec3 surfacePoint(const Mesh& mesh, std::int64_t element, double xi, double eta, int frame);
+
 // Throws InputError naming the mesh, array and index of the first problem: point or displacement
 // arrays not a multiple of 3 or not matching the node count, non-finite values, connectivity not a
 // multiple of the node count or out of range, shader arrays of the wrong size, a missing texture,
