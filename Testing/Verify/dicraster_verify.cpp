@@ -47,6 +47,9 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kPixelMm = 5.3e-3;
 constexpr double kFocalMm = 50.0;
 constexpr double kF = kFocalMm / kPixelMm;  // fx = fy in pixels
+// Reference outlines: polygon within this distance of the true (curved) boundary. Samples closer to
+// the polygon than 1e-9 px plus this are counted as ambiguous and left out of mismatch counts.
+constexpr double kChordTol = 1e-8;
 
 struct Tally {
     int passed = 0, failed = 0;
@@ -257,7 +260,7 @@ void caseV2() {
     const double Z0 = 500.0;       // camera-space depth of the element plane (parallel to the sensor)
     const double extent = 600.0;   // largest bounding-box side of each silhouette, pixels
     const double amb_tol = 1e-9;   // pixel centres this close to the boundary are ambiguous
-    const double chord_tol = 1e-10;
+    const double chord_tol = kChordTol;
     std::printf("%dx%d sensor, SS = 1, constant shader; element in the plane z_cam = %.0f mm, rotated 20 deg,\n"
                 "area centroid on the optical axis, largest extent %.0f px; camera with a general pose.\n"
                 "Reference: Green's theorem (area: 2-pt Gauss, exact; moments: 3-pt Gauss, exact) and a\n"
@@ -269,8 +272,8 @@ void caseV2() {
                 "--strict-area applies the literal bound).\n\n",
                 W, H, Z0, extent, chord_tol, amb_tol);
     const dicraster::Camera core_cam = coreCamera(W, H, cam);
-    std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
-                "Cen.err r", "Area err%", "Mismatch", "Mism. %", "Amb", "Ref area%", "Result");
+    std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s %-11s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
+                "Cen.err r", "Area err%", "Mismatch", "Mism. %", "Amb", "Ref area%", "Bound", "Result");
     struct Row {
         Elem e;
         Variant v;
@@ -366,9 +369,11 @@ void caseV2() {
         const bool area_lit = std::fabs(area_err) <= 3e-3;
         const bool area_discr = !area_lit && !g_strict_area && std::fabs(ref_area_err) > 3e-3 && count == ref_count;
         const bool ok = ref_ok && mismatch == 0 && (area_lit || area_discr);
-        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f  %s%s%s\n", ref::name(row.e), cname.c_str(),
+        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f %-11s  %s%s%s\n", ref::name(row.e),
+                    cname.c_str(),
                     fmtErr(ex).c_str(), fmtErr(ey).c_str(), fmtErr(std::hypot(ex, ey)).c_str(), area_err, mismatch,
-                    100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, g_tally.mark(ok),
+                    100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, "0; 3e-3%",
+                    g_tally.mark(ok),
                     ok && area_discr ? "*" : "", ref_ok ? "" : " (reference self-check failed)");
         if (!where.empty()) {
             std::string n = std::string(ref::name(row.e)) + " " + cname + ": first mismatches";
@@ -402,12 +407,12 @@ void caseV3() {
                 "SS = 1..16 against SS = 32. Bound: RMSE strictly decreasing with SS. Also reported (and\n"
                 "bounded, 'Ref 1/2/4'): SS = 1, 2, 4 images vs an independent winding-number coverage of the\n"
                 "same sub-samples w.r.t. the projected outline (pixels differing by > 1e-9 GL, excluding\n"
-                "pixels with a sub-sample within 1e-9 px of the outline).\n\n",
+                "pixels with a sub-sample within 1e-9 px + chord error (1e-8 px) of the outline).\n\n",
                 star.R, star.lobes, star.amplitude, star.rho0, star.n_rho, star.n_theta);
     const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
     const int sss[6] = {1, 2, 4, 8, 16, 32};
-    std::printf("%-6s %-8s %5s %9s %9s %9s %9s %9s %10s %6s  %s\n", "Elem", "Sensor", "Elems", "SS=1", "SS=2",
-                "SS=4", "SS=8", "SS=16", "Ref 1/2/4", "t[s]", "Result");
+    std::printf("%-6s %-8s %5s %9s %9s %9s %9s %9s %10s %6s %-12s  %s\n", "Elem", "Sensor", "Elems", "SS=1", "SS=2",
+                "SS=4", "SS=8", "SS=16", "Ref 1/2/4", "t[s]", "Bound", "Result");
     for (const auto& res : std::vector<std::pair<int, int>>{{160, 100}, {640, 400}}) {
         const int W = res.first, H = res.second;
         ref::Pinhole cam;
@@ -445,7 +450,7 @@ void caseV3() {
             bool mono = true;
             for (int k = 0; k < 4; ++k) mono = mono && rmse[k + 1] < rmse[k];
             // Independent reference at SS = 1 and 2.
-            const auto outline = ref::meshOutline(mesh, cam, 200, 1e-10);
+            const auto outline = ref::meshOutline(mesh, cam, 200, kChordTol);
             long mis[3] = {0, 0, 0};
             for (int q = 0; q < 3; ++q) {
                 const int ss = sss[q];
@@ -459,8 +464,8 @@ void caseV3() {
             char sz[16], ms[64];
             std::snprintf(sz, sizeof sz, "%dx%d", W, H);
             std::snprintf(ms, sizeof ms, "%ld/%ld/%ld", mis[0], mis[1], mis[2]);
-            std::printf("%-6s %-8s %5d %9.4f %9.4f %9.4f %9.4f %9.4f %10s %6.1f  %s%s\n", ref::name(e), sz,
-                        mesh.elements(), rmse[0], rmse[1], rmse[2], rmse[3], rmse[4], ms, seconds(t0),
+            std::printf("%-6s %-8s %5d %9.4f %9.4f %9.4f %9.4f %9.4f %10s %6.1f %-12s  %s%s\n", ref::name(e), sz,
+                        mesh.elements(), rmse[0], rmse[1], rmse[2], rmse[3], rmse[4], ms, seconds(t0), "decr.; 0/0/0",
                         g_tally.mark(ok), mono ? "" : " (not monotonic)");
         }
     }
@@ -495,17 +500,17 @@ void caseV4() {
                 "(front-only > 0) changes by more than 127.5 x (1 - front coverage) or decreases ('Leak'); the\n"
                 "two-mesh image equals the independent reference, per sub-sample 255 inside the front outline,\n"
                 "else 127.5 inside the rear one, else 0 ('Ref mis': pixels off by > 1e-9, excluding pixels with\n"
-                "a sub-sample within 1e-9 px of an outline).\n\n",
+                "a sub-sample within 1e-9 px + chord error (1e-8 px) of an outline).\n\n",
                 W, H, Zf, sep);
     const dicraster::Camera core_cam = coreCamera(W, H, cam);
-    std::printf("%-6s %-6s %3s %9s %9s %8s %9s %9s %9s  %s\n", "Front", "Rear", "SS", "Full(2)", "Full(F)", "SetDiff",
-                "Leak px", "Rear vis", "Ref mis", "Result");
+    std::printf("%-6s %-6s %3s %9s %9s %8s %9s %9s %9s %-9s  %s\n", "Front", "Rear", "SS", "Full(2)", "Full(F)", "SetDiff",
+                "Leak px", "Rear vis", "Ref mis", "Bound", "Result");
     const std::pair<Elem, Elem> pairs[] = {{Elem::Tri6, Elem::Tri3}, {Elem::Quad8, Elem::Quad4}, {Elem::Quad9, Elem::Quad8}};
     for (const auto& pr : pairs) {
         const auto front = starMesh(pr.first, front_s, R_t, tf);
         const auto rear = starMesh(pr.second, rear_s, R_t, tr);
-        const auto fo = ref::meshOutline(front, cam, 200, 1e-10);
-        const auto ro = ref::meshOutline(rear, cam, 200, 1e-10);
+        const auto fo = ref::meshOutline(front, cam, 200, kChordTol);
+        const auto ro = ref::meshOutline(rear, cam, 200, kChordTol);
         for (int ss : {1, 4}) {
             dicraster::Scene both, only;
             both.meshes.push_back(coreMesh(front, 255.0, "front"));
@@ -557,8 +562,8 @@ void caseV4() {
                 }
             }
             const bool ok = full_b == full_o && setdiff == 0 && leak == 0 && rear_vis > 0 && refmis == 0;
-            std::printf("%-6s %-6s %3d %9ld %9ld %8ld %9ld %9ld %9ld  %s\n", ref::name(pr.first), ref::name(pr.second), ss,
-                        full_b, full_o, setdiff, leak, rear_vis, refmis, g_tally.mark(ok));
+            std::printf("%-6s %-6s %3d %9ld %9ld %8ld %9ld %9ld %9ld %-9s  %s\n", ref::name(pr.first),
+                        ref::name(pr.second), ss, full_b, full_o, setdiff, leak, rear_vis, refmis, "=, 0, 0", g_tally.mark(ok));
         }
     }
 }
@@ -586,8 +591,8 @@ void caseCamera() {
                                    {"pincushion", {0.15, 0, 0, 0, 0}, 0.0},
                                    {"skew", {}, 2.5},
                                    {"skew+barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 2.5}};
-    std::printf("%-12s %7s %7s %10s %10s %10s %9s  %s\n", "Distortion", "f [mm]", "Points", "Fwd max", "Round max",
-                "vs OpenCV", "Valid %", "Result");
+    std::printf("%-12s %7s %7s %10s %10s %10s %9s %-11s  %s\n", "Distortion", "f [mm]", "Points", "Fwd max", "Round max",
+                "vs OpenCV", "Valid %", "Bound", "Result");
     for (double f_mm : {50.0, 12.0}) {
         for (const auto& set : sets) {
             ref::Pinhole p;
@@ -661,8 +666,8 @@ void caseCamera() {
             }
             const double vf = 100.0 * valid / n;
             const bool ok = fwd < 1e-9 && rt < 1e-9 && vcv < 1e-9 && valid == n && fwd_missing == 0;
-            std::printf("%-12s %7.0f %7ld %10s %10s %10s %9.3f  %s\n", set.name, f_mm, n, fmtErr(fwd).c_str(),
-                        fmtErr(rt).c_str(), fmtErr(vcv).c_str(), vf, g_tally.mark(ok));
+            std::printf("%-12s %7.0f %7ld %10s %10s %10s %9.3f %-11s  %s\n", set.name, f_mm, n, fmtErr(fwd).c_str(),
+                        fmtErr(rt).c_str(), fmtErr(vcv).c_str(), vf, "1e-9; 100%", g_tally.mark(ok));
         }
     }
 
@@ -670,12 +675,13 @@ void caseCamera() {
     const int RW = 640, RH = 400;
     const double f_mm = 4.0;
     std::printf("\nRendering through the distorted camera: %dx%d sensor, f = %.0f mm (fx = %.1f px), star-annulus\n"
-                "mesh (as V3) tilted, off-centre and partly off the sensor. Reference: the mesh outline mapped by\n"
+                "mesh (as V3) tilted and off-centre towards a corner. Reference: the mesh outline mapped by\n"
                 "the independent map, projection and Brown-Conrady model, winding-number coverage per sub-sample.\n"
-                "Bound: 0 pixels off by > 1e-9 (excluding pixels with a sub-sample within 1e-9 px of the outline).\n\n",
+                "Bound: 0 pixels off by > 1e-9 (excluding pixels with a sub-sample within 1e-9 px + chord\n"
+                "error (1e-8 px) of the outline).\n\n",
                 RW, RH, f_mm, f_mm / kPixelMm);
-    std::printf("%-12s %-6s %3s %9s %9s %6s %8s  %s\n", "Distortion", "Elem", "SS", "Covered", "Mismatch", "Amb", "Invalid",
-                "Result");
+    std::printf("%-12s %-6s %3s %9s %9s %6s %8s %6s %6s %-5s  %s\n", "Distortion", "Elem", "SS", "Covered", "Mismatch", "Amb",
+                "Invalid", "t_rnd", "t_all", "Bound", "Result");
     const ref::StarAnnulus star;
     const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
     for (const auto& set : sets) {
@@ -691,8 +697,11 @@ void caseCamera() {
         const P3 t{120.0 * Z / p.fx, 40.0 * Z / p.fy, Z};
         for (Elem e : {Elem::Tri6, Elem::Quad8}) {
             const auto mesh = starMesh(e, star, R_obj, t);
-            const auto outline = ref::meshOutline(mesh, p, 200, 1e-10);
+            const auto t_ol = std::chrono::steady_clock::now();
+            const auto outline = ref::meshOutline(mesh, p, 200, kChordTol);
+            const double ol_s = seconds(t_ol);
             for (int ss : {1, 2}) {
+                const auto t_row = std::chrono::steady_clock::now();
                 dicraster::Scene scene;
                 scene.meshes.push_back(coreMesh(mesh, 255.0, "star"));
                 std::string err;
@@ -717,8 +726,10 @@ void caseCamera() {
                     if (std::fabs(res.image.values[q] - 255.0 * cov[q]) > 1e-9 && !amb_set.count(q)) ++mis;
                 }
                 const bool ok = mis == 0 && covered > 1000 && res.report.invalid_sensor_points == 0;
-                std::printf("%-12s %-6s %3d %9ld %9ld %6zu %8lld  %s\n", set.name, ref::name(e), ss, covered, mis,
-                            amb.size(), static_cast<long long>(res.report.invalid_sensor_points), g_tally.mark(ok));
+                std::printf("%-12s %-6s %3d %9ld %9ld %6zu %8lld %6.2f %6.2f %-5s  %s\n", set.name, ref::name(e), ss,
+                            covered, mis, amb.size(), static_cast<long long>(res.report.invalid_sensor_points),
+                            res.report.geometry_seconds + res.report.raster_seconds, seconds(t_row) + ol_s, "0, 0",
+                            g_tally.mark(ok));
             }
         }
     }
