@@ -1,11 +1,18 @@
-# The DICRaster::Filters VTK module (built by vtk_module_build in ../CMakeLists.txt).
-set(classes
-  vtkDICCamera
+# The DICRaster::Filters module (built by vtk_module_build in ../CMakeLists.txt).
+# One list per area so that each can grow without touching the others.
+set(camera_classes         # cameras, calibration files, speckle textures
+  vtkDICCamera)
+set(filter_classes         # the rasteriser filter and its VTK -> Core conversion
   vtkDICRasterFilter)
+set(paraview_classes)      # ParaView-facing convenience classes (stereo set-up from the GUI)
+set(private_sources)       # non-wrapped .cxx files
+set(private_headers
+  vtkDICCameraInternal.h)
 
 vtk_module_add_module(DICRaster::Filters
-  CLASSES         ${classes}
-  PRIVATE_HEADERS vtkDICCameraInternal.h)
+  CLASSES         ${camera_classes} ${filter_classes} ${paraview_classes}
+  SOURCES         ${private_sources}
+  PRIVATE_HEADERS ${private_headers})
 
 # The C++ engine; not part of the module's interface (no Core type appears in a wrapped header).
 vtk_module_link(DICRaster::Filters PRIVATE DICRaster::Core)
