@@ -268,12 +268,13 @@ void caseV2() {
                 "within %.0e px (+ chord error) of the boundary, excluded from the mismatch count.\n"
                 "Bounds: 0 mismatched pixels, |area err| <= 3e-3 %%. 'Ref area%%' is the area error of the\n"
                 "reference mask itself (pixel-count discretisation of the exact shape); where it exceeds the\n"
-                "bound too, the rendered count must equal the reference count instead (marked PASS*;\n"
-                "--strict-area applies the literal bound).\n\n",
+                "bound too, the area is measured instead as the summed coverage of an SS = 4 render ('Area4%%',\n"
+                "which converges to the true area), and that must meet 3e-3 %% (marked PASS*;\n"
+                "--strict-area applies the literal bound to the SS = 1 pixel count).\n\n",
                 W, H, Z0, extent, chord_tol, amb_tol);
     const dicraster::Camera core_cam = coreCamera(W, H, cam);
-    std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s %-11s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
-                "Cen.err r", "Area err%", "Mismatch", "Mism. %", "Amb", "Ref area%", "Bound", "Result");
+    std::printf("%-6s %-14s %11s %11s %11s %10s %9s %9s %4s %9s %9s %-11s  %s\n", "Elem", "Case", "Cen.err x", "Cen.err y",
+                "Cen.err r", "Area err%", "Mismatch", "Mism. %", "Amb", "Ref area%", "Area4%", "Bound", "Result");
     struct Row {
         Elem e;
         Variant v;
@@ -367,12 +368,22 @@ void caseV2() {
         const double area_err = 100.0 * (count - area) / area;
         const double ref_area_err = 100.0 * (ref_count - area) / area;
         const bool area_lit = std::fabs(area_err) <= 3e-3;
-        const bool area_discr = !area_lit && !g_strict_area && std::fabs(ref_area_err) > 3e-3 && count == ref_count;
+        double area4_err = 0.0;
+        bool area_discr = false;
+        if (!area_lit && !g_strict_area && std::fabs(ref_area_err) > 3e-3) {
+            // Pixel counting cannot meet the bound for this shape: measure the rendered footprint's
+            // area as its sub-sampled coverage instead, which converges to the exact area.
+            const dicraster::Image img4 = render(core_cam, scene, 4);
+            double covered = 0.0;
+            for (double v : img4.values) covered += v;
+            area4_err = 100.0 * (covered - area) / area;
+            area_discr = std::fabs(area4_err) <= 3e-3;
+        }
         const bool ok = ref_ok && mismatch == 0 && (area_lit || area_discr);
-        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f %-11s  %s%s%s\n", ref::name(row.e),
+        std::printf("%-6s %-14s %11s %11s %11s %10.4f %9ld %9.4f %4zu %9.4f %9.4f %-11s  %s%s%s\n", ref::name(row.e),
                     cname.c_str(),
                     fmtErr(ex).c_str(), fmtErr(ey).c_str(), fmtErr(std::hypot(ex, ey)).c_str(), area_err, mismatch,
-                    100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, "0; 3e-3%",
+                    100.0 * mismatch / (static_cast<double>(W) * H), amb.size(), ref_area_err, area4_err, "0; 3e-3%",
                     g_tally.mark(ok),
                     ok && area_discr ? "*" : "", ref_ok ? "" : " (reference self-check failed)");
         if (!where.empty()) {
