@@ -127,6 +127,30 @@ bool buildHull(PreparedElement<T>& el, const Projector& proj, double centre_x, d
     return true;
 }
 
+// The affine map through the projected corners (triangles) or the bilinear map's linearisation
+// at the centre (quadrilaterals), inverted. Returns false when it is singular.
+template <ElementType T>
+bool affineSeed(PreparedElement<T>& el, double centre_x, double centre_y) {
+    double ax, ay, bx, by, ox, oy, o_xi, o_eta;
+    if constexpr (Traits<T>::kTriangle) {
+        ax = el.qx[1] - el.qx[0], ay = el.qy[1] - el.qy[0];  // d q / d xi
+        bx = el.qx[2] - el.qx[0], by = el.qy[2] - el.qy[0];  // d q / d eta
+        ox = el.qx[0], oy = el.qy[0], o_xi = 0.0, o_eta = 0.0;
+    } else {
+        ax = 0.25 * (el.qx[1] + el.qx[2] - el.qx[0] - el.qx[3]);
+        ay = 0.25 * (el.qy[1] + el.qy[2] - el.qy[0] - el.qy[3]);
+        bx = 0.25 * (el.qx[2] + el.qx[3] - el.qx[0] - el.qx[1]);
+        by = 0.25 * (el.qy[2] + el.qy[3] - el.qy[0] - el.qy[1]);
+        ox = centre_x, oy = centre_y, o_xi = 0.0, o_eta = 0.0;
+    }
+    const double det = ax * by - bx * ay;
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det)) return false;
+    const double i00 = by / det, i01 = -bx / det, i10 = -ay / det, i11 = ax / det;
+    el.seed[0] = i00, el.seed[1] = i01, el.seed[2] = o_xi - i00 * ox - i01 * oy;
+    el.seed[3] = i10, el.seed[4] = i11, el.seed[5] = o_eta - i10 * ox - i11 * oy;
+    return true;
+}
+
 template <ElementType T>
 void prepareMesh(const Mesh& mesh, int frame, const Camera& camera,
                  const RenderOptions& options, RenderReport& report, PreparedMesh& out) {
@@ -252,6 +276,11 @@ void prepareMesh(const Mesh& mesh, int frame, const Camera& camera,
             if (!buildHull(el, proj, centre_x, centre_y, orientation) || !(W > 0.0)) {
                 ++report.behind_camera;
                 continue;
+            }
+            if (!affineSeed(el, centre_x, centre_y)) {  // centroid seed: xi = const
+                for (double& c : el.seed) c = 0.0;
+                el.seed[2] = Traits<T>::kCentroid[0];
+                el.seed[5] = Traits<T>::kCentroid[1];
             }
             if (!options.adaptive_hull) {
                 // The paper's padded-BB baseline (sec. 5.4): nodal box grown by 15 % of its span.

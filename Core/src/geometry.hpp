@@ -48,6 +48,9 @@ struct PreparedElement {
     double qx[kNodes], qy[kNodes];  // ideal raster positions of the nodes
     Hull hull;
     Box2 box;                     // ideal raster bounding box (hull, or padded nodes)
+    // Affine approximation of the inverse map, xi ~ seed[0] qx + seed[1] qy + seed[2] and
+    // eta ~ seed[3] qx + seed[4] qy + seed[5]: the Newton start point (exact for an affine image).
+    double seed[6] = {0, 0, 0, 0, 0, 0};
     std::int64_t element = 0;     // index in the input mesh
 };
 

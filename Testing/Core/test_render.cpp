@@ -175,7 +175,7 @@ TEST(Render, NearestSurfaceWinsWhateverTheSceneOrder) {
     }
 }
 
-TEST(Render, ThreadCountDoesNotChangeTheBits) {
+TEST(Render, ThreadCountAndTilingDoNotChangeTheBits) {
     const Camera camera = frontCamera(257, 131, 200.0, Distortion::brownConrady(0.05, 0.0, 0.0, 0.0));
     Mesh mesh = gridMesh(ElementType::Quad8, 4, 3, -3, 3, -2, 2, [](double x, double y) {
         return Vec3(x, y, 10.0 + 0.2 * x * x - 0.1 * y * y);
@@ -195,9 +195,7 @@ TEST(Render, ThreadCountDoesNotChangeTheBits) {
     const auto small_tiles = Renderer(camera, o).render(Scene{{mesh}}).image;
     ASSERT_EQ(one.values.size(), two.values.size());
     EXPECT_EQ(std::memcmp(one.values.data(), two.values.data(), one.values.size() * sizeof(double)), 0);
-    // Another tile size changes where each Newton row starts (neighbour seeds), so only the last
-    // bits may differ: every root is converged to 1e-11 px.
-    for (std::size_t p = 0; p < one.values.size(); ++p) ASSERT_NEAR(one.values[p], small_tiles.values[p], 1e-9);
+    EXPECT_EQ(std::memcmp(one.values.data(), small_tiles.values.data(), one.values.size() * sizeof(double)), 0);
 }
 
 TEST(Render, BackFacesAreCulledOnlyWhenAsked) {

@@ -18,6 +18,7 @@ struct RenderOptions {
     int tile_size = 0;              // pixels per tile side; 0 = about 64 sub-samples a side
     double background = 0.0;        // value of pixels no element covers
     int threads = 0;                // 0 = all cores; the image is bit-identical for any value
+                                    // (and any tile_size)
     bool cull_back_faces = true;    // sec. 3.2; disable for open surfaces seen from behind
     bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
     bool truth = false;             // fill Image::depth, mesh_id, element_id, parent

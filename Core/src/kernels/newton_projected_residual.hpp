@@ -38,25 +38,41 @@ constexpr auto fallbackSeeds() {
 }
 
 template <ElementType T>
+inline void affineStart(const PreparedElement<T>& el, double qx, double qy, double& xi, double& eta) {
+    xi = el.seed[0] * qx + el.seed[1] * qy + el.seed[2];
+    eta = el.seed[3] * qx + el.seed[4] * qy + el.seed[5];
+    if constexpr (ElementTraits<T>::kTriangle) {
+        xi = xi < 0.0 ? 0.0 : xi;
+        eta = eta < 0.0 ? 0.0 : eta;
+        const double sum = xi + eta;
+        if (sum > 1.0) xi /= sum, eta /= sum;
+    } else {
+        xi = xi < -1.0 ? -1.0 : (xi > 1.0 ? 1.0 : xi);
+        eta = eta < -1.0 ? -1.0 : (eta > 1.0 ? 1.0 : eta);
+    }
+}
+
+template <ElementType T>
 void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
                  const NewtonSettings& settings, double domain_tolerance, TileScratch& s) {
     constexpr auto seeds = fallbackSeeds<T>();
     constexpr double cxi = ElementTraits<T>::kCentroid[0], ceta = ElementTraits<T>::kCentroid[1];
     const bool use_fan = el.hull.use_fan;
-    // Seed from the last accepted neighbour: it is a few hundredths of the element away, so
-    // Newton converges in one or two steps instead of the centroid's three or four.
-    bool have_neighbour = false;
-    double nxi = cxi, neta = ceta;
     for (int j = o.y0; j < o.y1; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
             if (!s.samples.valid[t]) continue;
-            if (use_fan && !insideFan(el.hull, s.samples.qx[t], s.samples.qy[t])) continue;
+            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
+            if (use_fan && !insideFan(el.hull, qx, qy)) continue;
             ++s.counters.samples_tested;
             const double xn = s.samples.xn[t], yn = s.samples.yn[t];
-            InverseMapResult r = solveProjectedResidual<T>(el.clip, xn, yn, nxi, neta, settings);
-            if (!r.converged && have_neighbour)
-                r = solveProjectedResidual<T>(el.clip, xn, yn, cxi, ceta, settings);
+            // Start from the element's affine inverse, clamped into the parent domain: exact for an
+            // affine image, within a few hundredths otherwise, so Newton needs one or two steps and
+            // the result does not depend on the order in which samples are visited.
+            double sx, sy;
+            affineStart<T>(el, qx, qy, sx, sy);
+            InverseMapResult r = solveProjectedResidual<T>(el.clip, xn, yn, sx, sy, settings);
+            if (!r.converged) r = solveProjectedResidual<T>(el.clip, xn, yn, cxi, ceta, settings);
             for (std::size_t q = 0; !r.converged && q < seeds.size(); ++q)
                 r = solveProjectedResidual<T>(el.clip, xn, yn, seeds[q][0], seeds[q][1], settings);
             if (!r.converged) {
@@ -64,9 +80,6 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
                 continue;
             }
             if (!insideParentDomain<T>(r.xi, r.eta, domain_tolerance)) continue;
-            have_neighbour = true;
-            nxi = r.xi;
-            neta = r.eta;
             if (!(r.depth < s.depth[t])) continue;
             s.depth[t] = r.depth;
             s.winner[t] = k;
