@@ -18,11 +18,13 @@ add_library(DICRasterCore
   src/binning.cpp
   src/raster.cpp
   src/render.cpp
+  src/simd/newton_batch.cpp
 )
 add_library(DICRaster::Core ALIAS DICRasterCore)
 target_include_directories(DICRasterCore PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(DICRasterCore PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(DICRasterCore PUBLIC Eigen3::Eigen PRIVATE TBB::tbb hwy::hwy)
 target_compile_options(DICRasterCore PRIVATE -Wall -Wextra)
 set_target_properties(DICRasterCore PROPERTIES OUTPUT_NAME dicraster_core)

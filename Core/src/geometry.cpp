@@ -124,6 +124,11 @@ bool buildHull(PreparedElement<T>& el, const Projector& proj, double centre_x, d
         h.use_fan = area > 0.0 && makeLine(centre_x, centre_y, h.x[j], h.y[j], orientation, h.radial[j]) &&
                     makeLine(h.x[j], h.y[j], h.x[k], h.y[k], orientation, h.outer[j]);
     }
+    h.convex = h.use_fan;
+    for (int j = 0; j < h.count && h.convex; ++j) {
+        const int k = (j + 1) % h.count, l = (j + 2) % h.count;
+        h.convex = orientation * cross(h.x[k] - h.x[j], h.y[k] - h.y[j], h.x[l] - h.x[k], h.y[l] - h.y[k]) >= 0.0;
+    }
     return true;
 }
 

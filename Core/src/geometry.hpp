@@ -39,6 +39,7 @@ struct Hull {
     double x[kMax], y[kMax];
     Line2 radial[kMax], outer[kMax];
     bool use_fan = false;
+    bool convex = false;  // then a box whose corners are inside is inside
 };
 
 template <ElementType T>

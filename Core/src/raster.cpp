@@ -19,6 +19,7 @@ void resetScratch(TileScratch& s, int channels, double background) {
     s.xi.assign(count, 0.0);
     s.eta.assign(count, 0.0);
     s.value.assign(count * channels, background);
+    s.batch.reserve(count);
 }
 
 void writeBackgroundTruth(Image& image, std::size_t p) {
@@ -47,7 +48,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                 if constexpr (T == ElementType::Tri3)
                     coverTri3(el, o, local, s);
                 else
-                    coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, s);
+                    coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
             },
             ctx.scene.meshes[o.mesh].elements);
     }

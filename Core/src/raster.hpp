@@ -18,6 +18,7 @@ struct RasterContext {
     double domain_tolerance;
     double background;
     bool truth;
+    bool simd;
 };
 
 void rasterTile(const RasterContext& ctx, int tile, TileScratch& scratch, Image& image);

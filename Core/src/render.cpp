@@ -108,7 +108,7 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
                        .det_tolerance = opt.det_tolerance,
                        .max_iterations = opt.max_newton_iterations,
                        .focal = std::max(K.fx, K.fy)},
-        opt.domain_tolerance, opt.background, opt.truth};
+        opt.domain_tolerance, opt.background, opt.truth, opt.simd};
 
     const int tiles = im.grid.tileCount();
     std::vector<std::uint8_t> is_active(tiles, 0);

@@ -37,16 +37,18 @@ void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSa
     out.invalid = 0;
     const auto& K = camera.intrinsics();
     const bool distorted = camera.isDistorted();
+    out.regular = !distorted;
     for (int j = 0; j < out.ny; ++j) {
         const double y = samplePosition(out.gy0 + j, S);
+        const double yn_row = (y - K.cy) / K.fy;  // eq. 15, as Camera::normalisedFromIdealPixel
         for (int i = 0; i < out.nx; ++i) {
             const std::size_t s = static_cast<std::size_t>(j) * out.nx + i;
             const double x = samplePosition(out.gx0 + i, S);
             if (!distorted) {
                 // No distortion: the sensor point is already in ideal raster space (no solve).
                 out.qx[s] = x, out.qy[s] = y;
-                const Vec2 n = camera.normalisedFromIdealPixel(Vec2(x, y));
-                out.xn[s] = n.x(), out.yn[s] = n.y();
+                out.xn[s] = (x - K.cx - K.skew * yn_row) / K.fx;
+                out.yn[s] = yn_row;
                 out.valid[s] = 1;
                 continue;
             }

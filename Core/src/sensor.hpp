@@ -35,6 +35,7 @@ struct TileSamples {
     std::vector<double> qx, qy, xn, yn;
     std::vector<std::uint8_t> valid;
     std::int64_t invalid = 0;
+    bool regular = true;  // q is the regular sub-sample grid itself (undistorted camera)
 };
 
 void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSamples& out);

@@ -117,21 +117,36 @@ Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::sh
 
 int main(int argc, char** argv) {
     int runs = 11;
-    for (int i = 1; i < argc; ++i)
+    bool simd = true;
+    std::string only;  // --element NAME: one element type
+    for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+        else if (std::strcmp(argv[i], "--scalar") == 0) simd = false;
+        else if (std::strcmp(argv[i], "--element") == 0 && i + 1 < argc) only = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: %s [--runs N] [--scalar] [--element tri3|tri6|quad4|quad8|quad9]\n", argv[0]);
+            return 2;
+        }
+    }
     const int W = 1600, H = 1000;
     const double f = 50e-3 / 5.3e-6;
     const Camera cam(W, H, Intrinsics{f, f, (W - 1) / 2.0, (H - 1) / 2.0, 0.0}, Pose{});
     RenderOptions opt;
     opt.threads = 1;
+    opt.simd = simd;
     const Renderer renderer(cam, opt);
     const auto tex = speckle(1024, 1);
     const double D = 1.0;
 
-    std::printf("Benchmark 1: raster loop, %dx%d, SS=1, one thread, %d runs (median +- MAD)\n", W, H, runs);
+    std::printf("Benchmark 1: raster loop, %dx%d, SS=1, one thread, %s kernels, %d runs (median +- MAD)\n", W, H,
+                simd ? "SIMD" : "scalar", runs);
+    std::printf("SIMD targets of this machine (best first):");
+    for (const auto& t : simdTargets()) std::printf(" %s", t.c_str());
+    std::printf("\n");
     std::printf("%-6s %-22s %16s %16s %18s %12s\n", "elem", "shader", "end-to-end [ms]", "raster [ms]",
                 "raster [MPx/s]", "max err");
     for (ElementType type : {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4, ElementType::Quad8, ElementType::Quad9}) {
+        if (!only.empty() && only != elementName(type)) continue;
         for (int shader = 0; shader < 3; ++shader) {
             const Scene scene{{fullSensorMesh(type, cam, D, tex, shader)}};
             std::vector<double> total, raster;

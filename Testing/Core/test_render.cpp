@@ -311,3 +311,29 @@ TEST(Render, TruthParentCoordinatesReprojectToThePixel) {
     EXPECT_GT(checked, 250);
     EXPECT_THROW(surfacePoint(mesh, 6, 0, 0, 0), InputError);
 }
+
+// The SIMD Newton batch agrees with the scalar reference kernels (RenderOptions::simd = false).
+TEST_P(EveryElement, SimdAgreesWithTheScalarReference) {
+    const Camera camera = frontCamera(150, 110, 160.0, Distortion::brownConrady(-0.05, 0.01, 0.0, 0.0));
+    Mesh mesh = gridMesh(GetParam(), 3, 2, -3, 3, -2, 2, [](double x, double y) {
+        return Vec3(x + 0.05 * y * y, y, 10.0 + 0.15 * x * x - 0.1 * x * y);
+    });
+    AnalyticShader s;
+    s.function = AnalyticFunction::Sinusoidal;
+    s.parameters = {0.5, 0.4, 2.0, 1.5, 0.3, 0.0};
+    mesh.shader = s;
+    RenderOptions o = testOptions();
+    o.subsampling = 2;
+    const auto simd = Renderer(camera, o).render(Scene{{mesh}});
+    o.simd = false;
+    const auto scalar = Renderer(camera, o).render(Scene{{mesh}});
+    ASSERT_EQ(simd.image.values.size(), scalar.image.values.size());
+    int covered = 0;
+    for (std::size_t p = 0; p < simd.image.values.size(); ++p) {
+        ASSERT_NEAR(simd.image.values[p], scalar.image.values[p], 1e-12) << "pixel " << p;
+        covered += simd.image.element_id[p] >= 0;
+        ASSERT_EQ(simd.image.element_id[p], scalar.image.element_id[p]);
+    }
+    EXPECT_GT(covered, 3000);
+    EXPECT_EQ(simd.report.samples_tested, scalar.report.samples_tested);
+}

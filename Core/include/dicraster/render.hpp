@@ -22,6 +22,7 @@ struct RenderOptions {
     bool cull_back_faces = true;    // sec. 3.2; disable for open surfaces seen from behind
     bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
     bool truth = false;             // fill Image::depth, mesh_id, element_id, parent
+    bool simd = true;               // false: the scalar reference kernels (ablation, tests)
     // Newton (eq. 27): iterate until the residual is below 1e-11 px or the step below
     // step_tolerance (parent units), and accept a root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
     // pixels^2 per parent unit^2 is above det_tolerance, and it lies inside the parent domain

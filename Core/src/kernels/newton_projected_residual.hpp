@@ -4,6 +4,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "../simd/newton_batch.hpp"
 
 #include <dicraster/inverse_map.hpp>
 
@@ -52,40 +53,64 @@ inline void affineStart(const PreparedElement<T>& el, double qx, double qy, doub
     }
 }
 
+// Three stages (sec. 3.5), so that SIMD lanes stay full: the hull test compacts the points that
+// pass into a batch, Newton solves the batch (SIMD across points, or the scalar reference), and
+// the converged points go through the domain and depth tests. The rare point whose Newton does not
+// converge from the affine seed is retried serially from the centroid and the fallback seeds.
 template <ElementType T>
 void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
-                 const NewtonSettings& settings, double domain_tolerance, TileScratch& s) {
+                 const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s) {
     constexpr auto seeds = fallbackSeeds<T>();
     constexpr double cxi = ElementTraits<T>::kCentroid[0], ceta = ElementTraits<T>::kCentroid[1];
-    const bool use_fan = el.hull.use_fan;
+    bool use_fan = el.hull.use_fan;
+    if (use_fan && el.hull.convex && s.samples.regular) {
+        // Trivial accept: a convex hull holding the box's four corner samples holds the box.
+        const std::size_t corners[4] = {s.index(o.x0, o.y0), s.index(o.x1 - 1, o.y0), s.index(o.x0, o.y1 - 1),
+                                        s.index(o.x1 - 1, o.y1 - 1)};
+        bool all = true;
+        for (std::size_t c : corners) all = all && insideFan(el.hull, s.samples.qx[c], s.samples.qy[c]);
+        use_fan = !all;
+    }
+    NewtonBatch& batch = s.batch;
+    batch.clear();
     for (int j = o.y0; j < o.y1; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
             if (!s.samples.valid[t]) continue;
             const double qx = s.samples.qx[t], qy = s.samples.qy[t];
             if (use_fan && !insideFan(el.hull, qx, qy)) continue;
-            ++s.counters.samples_tested;
-            const double xn = s.samples.xn[t], yn = s.samples.yn[t];
             // Start from the element's affine inverse, clamped into the parent domain: exact for an
             // affine image, within a few hundredths otherwise, so Newton needs one or two steps and
             // the result does not depend on the order in which samples are visited.
             double sx, sy;
             affineStart<T>(el, qx, qy, sx, sy);
-            InverseMapResult r = solveProjectedResidual<T>(el.clip, xn, yn, sx, sy, settings);
-            if (!r.converged) r = solveProjectedResidual<T>(el.clip, xn, yn, cxi, ceta, settings);
-            for (std::size_t q = 0; !r.converged && q < seeds.size(); ++q)
-                r = solveProjectedResidual<T>(el.clip, xn, yn, seeds[q][0], seeds[q][1], settings);
+            batch.push(t, s.samples.xn[t], s.samples.yn[t], sx, sy);
+        }
+    }
+    s.counters.samples_tested += static_cast<std::int64_t>(batch.count);
+    if (simd)
+        solveNewtonBatch<T>(el.clip, settings, batch);
+    else
+        solveNewtonBatchScalar<T>(el.clip, settings, batch);
+    for (std::size_t q = 0; q < batch.count; ++q) {
+        const std::size_t t = batch.sample[q];
+        double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
+        if (batch.converged[q] == 0.0) {
+            InverseMapResult r = solveProjectedResidual<T>(el.clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
+            for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)
+                r = solveProjectedResidual<T>(el.clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
             if (!r.converged) {
                 ++s.counters.newton_failures;
                 continue;
             }
-            if (!insideParentDomain<T>(r.xi, r.eta, domain_tolerance)) continue;
-            if (!(r.depth < s.depth[t])) continue;
-            s.depth[t] = r.depth;
-            s.winner[t] = k;
-            s.xi[t] = r.xi;
-            s.eta[t] = r.eta;
+            xi = r.xi, eta = r.eta, depth = r.depth;
         }
+        if (!insideParentDomain<T>(xi, eta, domain_tolerance)) continue;
+        if (!(depth < s.depth[t])) continue;
+        s.depth[t] = depth;
+        s.winner[t] = k;
+        s.xi[t] = xi;
+        s.eta[t] = eta;
     }
 }
 

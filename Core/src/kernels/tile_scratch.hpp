@@ -2,6 +2,7 @@
 #pragma once
 
 #include "../sensor.hpp"
+#include "../simd/newton_batch.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -19,6 +20,7 @@ struct TileScratch {
     std::vector<std::int32_t> winner;   // index of the winning overlap in the tile, -1 = none
     std::vector<double> xi, eta;        // its parent coordinate (tri3: perspective-correct)
     std::vector<double> value;          // shaded sub-samples, `channels` per sample
+    NewtonBatch batch;                  // the Newton path's compacted candidates
     TileCounters counters;
 
     std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * samples.nx + i; }
