@@ -68,34 +68,44 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
     ctx.grid.pixels(tile, x0, y0, x1, y1);
     const int S = ctx.grid.S;
     const double weight = 1.0 / (static_cast<double>(S) * S);
+    const int w = x1 - x0;
     for (int py = y0; py < y1; ++py) {
-        for (int px = x0; px < x1; ++px) {
-            const std::size_t p = static_cast<std::size_t>(py) * image.width + px;
-            const int li = (px - x0) * S, lj = (py - y0) * S;
+        double* out = image.values.data() + (static_cast<std::size_t>(py) * image.width + x0) * channels;
+        const int lj = (py - y0) * S;
+        if (S == 1) {
+            const double* row = s.value.data() + s.index(0, lj) * channels;
+            std::copy(row, row + static_cast<std::size_t>(w) * channels, out);
+            continue;
+        }
+        for (int px = 0; px < w; ++px)
             for (int c = 0; c < channels; ++c) {
                 double sum = 0.0;
-                for (int b = 0; b < S; ++b)
-                    for (int a = 0; a < S; ++a) sum += s.value[s.index(li + a, lj + b) * channels + c];
-                image.values[p * channels + c] = sum * weight;
-            }
-            if (ctx.truth) {
-                const std::size_t t = s.index(li + S / 2, lj + S / 2);
-                const std::int32_t w = s.winner[t];
-                if (w < 0) {
-                    writeBackgroundTruth(image, p);
-                } else {
-                    const Overlap& o = ctx.bins.overlaps[begin + w];
-                    const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
-                    image.depth[p] = s.depth[t];
-                    image.mesh_id[p] = mesh.mesh;
-                    image.element_id[p] = std::visit(
-                        [&](const auto& elements) { return elements[o.element].element; }, mesh.elements);
-                    image.parent[2 * p] = s.xi[t];
-                    image.parent[2 * p + 1] = s.eta[t];
+                for (int b = 0; b < S; ++b) {
+                    const double* sub = s.value.data() + s.index(px * S, lj + b) * channels + c;
+                    for (int a = 0; a < S; ++a) sum += sub[a * channels];
                 }
+                out[px * channels + c] = sum * weight;
             }
-        }
     }
+    if (!ctx.truth) return;
+    for (int py = y0; py < y1; ++py)
+        for (int px = x0; px < x1; ++px) {
+            const std::size_t p = static_cast<std::size_t>(py) * image.width + px;
+            const std::size_t t = s.index((px - x0) * S + S / 2, (py - y0) * S + S / 2);
+            const std::int32_t win = s.winner[t];
+            if (win < 0) {
+                writeBackgroundTruth(image, p);
+                continue;
+            }
+            const Overlap& o = ctx.bins.overlaps[begin + win];
+            const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
+            image.depth[p] = s.depth[t];
+            image.mesh_id[p] = mesh.mesh;
+            image.element_id[p] =
+                std::visit([&](const auto& elements) { return elements[o.element].element; }, mesh.elements);
+            image.parent[2 * p] = s.xi[t];
+            image.parent[2 * p + 1] = s.eta[t];
+        }
 }
 
 void fillBackground(const RasterContext& ctx, int tile, Image& image) {
