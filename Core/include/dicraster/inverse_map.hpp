@@ -18,6 +18,15 @@ struct NewtonSettings {
     double residual_tolerance_px = 1e-8;  // accept when |R| / W * f is below this (pixels)
     double det_tolerance = 1e-12;         // reject |det J| (pixels^2 per parent unit^2) below this
     double max_step = 0.5;                // damping: longest Newton step (parent units)
+    // An iterate this far (parent units) outside the parent domain is heading for a root that is
+    // not on the element: stop there (escaped) instead of iterating on. <= 0 disables.
+    double escape_margin = 1.0;
+    // Newton that is still this far (pixels) from a root after stall_iterations has stalled at a
+    // minimum of |R| where the map has no preimage (a point inside the hull but off the element,
+    // typically near a silhouette): stop there too (escaped). A converging solve from the affine
+    // seed is below 1e-6 px after three or four steps.
+    int stall_iterations = 10;
+    double stall_residual_px = 0.1;
     int max_iterations = 24;
     double focal = 1.0;                   // max(fx, fy): converts normalised residuals to pixels
 };
@@ -26,6 +35,7 @@ struct InverseMapResult {
     double xi = 0.0, eta = 0.0;
     int iterations = 0;
     bool converged = false;    // residual and determinant criteria met (domain not checked)
+    bool escaped = false;      // stopped: the iterate left the domain by escape_margin, or stalled
     double residual_px = 0.0;  // |R| / W * focal at the solution
     double depth = 0.0;        // W (camera-space z) of x_e(xi)
 };
@@ -89,6 +99,10 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
             return r;
         }
         if (!(det != 0.0) || !std::isfinite(det)) return r;
+        if (it >= s.stall_iterations && r2 * (s.focal * s.focal) > (s.stall_residual_px * w) * (s.stall_residual_px * w)) {
+            r.escaped = true;
+            return r;
+        }
         const double inv_det = 1.0 / det;
         double dx = (j11 * rx - j01 * ry) * inv_det;
         double dy = (j00 * ry - j10 * rx) * inv_det;
@@ -99,6 +113,10 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         }
         xi -= dx;
         eta -= dy;
+        if (s.escape_margin > 0.0 && !insideParentDomain<T>(xi, eta, s.escape_margin)) {
+            r.xi = xi, r.eta = eta, r.iterations = it + 1, r.escaped = true;
+            return r;
+        }
         last = len < s.step_tolerance;  // evaluate once more at the final point, then stop
     }
 }

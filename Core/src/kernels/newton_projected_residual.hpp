@@ -95,6 +95,7 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
     for (std::size_t q = 0; q < batch.count; ++q) {
         const std::size_t t = batch.sample[q];
         double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
+        if (batch.converged[q] < 0.0) continue;  // escaped: heading for a root off the element
         if (batch.converged[q] == 0.0) {
             InverseMapResult r = solveProjectedResidual<T>(el.clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
             for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)

@@ -102,6 +102,17 @@ HWY_INLINE void shapeV(D d, V xi, V eta, V* N, V* dxi, V* deta) {
     }
 }
 
+template <ElementType T>
+HWY_INLINE M insideDomain(D d, V xi, V eta, double margin) {
+    const V lo = hn::Set(d, -margin);
+    if constexpr (ElementTraits<T>::kTriangle) {
+        return hn::And(hn::And(hn::Ge(xi, lo), hn::Ge(eta, lo)), hn::Le(xi + eta, hn::Set(d, 1.0 + margin)));
+    } else {
+        const V hi = hn::Set(d, 1.0 + margin), neg = hn::Set(d, -1.0 - margin);
+        return hn::And(hn::And(hn::Ge(xi, neg), hn::Le(xi, hi)), hn::And(hn::Ge(eta, neg), hn::Le(eta, hi)));
+    }
+}
+
 // One vector of sensor points: the same iteration as solveProjectedResidual, lanes retiring as
 // they meet its stopping rule; retired lanes keep their values.
 template <ElementType T>
@@ -164,6 +175,17 @@ HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings
             active = hn::AndNot(finishing, active);
             if (hn::AllFalse(d, active)) break;
         }
+        if (it >= s.stall_iterations) {
+            const V stall = hn::Set(d, s.stall_residual_px) * w;
+            const M stalled = hn::And(active, hn::Gt(r2 * focal2, stall * stall));
+            if (!hn::AllFalse(d, stalled)) {
+                out_xi = hn::IfThenElse(stalled, xi, out_xi);
+                out_eta = hn::IfThenElse(stalled, eta, out_eta);
+                out_ok = hn::IfThenElse(stalled, hn::Set(d, -1.0), out_ok);
+                active = hn::AndNot(stalled, active);
+                if (hn::AllFalse(d, active)) break;
+            }
+        }
         const V inv_det = one / det;
         V dx = (j11 * rx - j01 * ry) * inv_det;
         V dy = (j00 * ry - j10 * rx) * inv_det;
@@ -174,6 +196,16 @@ HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings
         dy = dy * scale;
         xi = hn::IfThenElse(active, xi - dx, xi);
         eta = hn::IfThenElse(active, eta - dy, eta);
+        if (s.escape_margin > 0.0) {
+            const M escaped = hn::AndNot(insideDomain<T>(d, xi, eta, s.escape_margin), active);
+            if (!hn::AllFalse(d, escaped)) {
+                out_xi = hn::IfThenElse(escaped, xi, out_xi);
+                out_eta = hn::IfThenElse(escaped, eta, out_eta);
+                out_ok = hn::IfThenElse(escaped, hn::Set(d, -1.0), out_ok);
+                active = hn::AndNot(escaped, active);
+                if (hn::AllFalse(d, active)) break;
+            }
+        }
         last = hn::And(active, hn::Lt(len, step_tol));
     }
     hn::StoreU(out_xi, d, xi_p);

@@ -22,7 +22,8 @@ struct NewtonBatch {
     std::vector<double> xn, yn;       // target normalised coordinate
     std::vector<double> xi, eta;      // in: seed, out: solution
     std::vector<double> depth;        // out: W at the solution
-    std::vector<double> converged;    // out: 1.0 when accepted by the residual/det criteria
+    std::vector<double> converged;    // out: 1 accepted by the residual/det criteria, 0 failed,
+                                      // -1 escaped (the root is off the element: no retry)
 
     void clear() { count = 0; }
     void reserve(std::size_t n) {
@@ -48,7 +49,7 @@ void solveNewtonBatchScalar(const ClipNodes<T>& nodes, const NewtonSettings& set
         const InverseMapResult r =
             solveProjectedResidual<T>(nodes, batch.xn[k], batch.yn[k], batch.xi[k], batch.eta[k], settings);
         batch.xi[k] = r.xi, batch.eta[k] = r.eta, batch.depth[k] = r.depth;
-        batch.converged[k] = r.converged ? 1.0 : 0.0;
+        batch.converged[k] = r.converged ? 1.0 : (r.escaped ? -1.0 : 0.0);
     }
 }
 

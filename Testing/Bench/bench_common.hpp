@@ -1,0 +1,113 @@
+// Shared pieces of dicraster-bench: statistics, timing, scenes of the paper's benchmarks (sec. 5).
+#pragma once
+
+#include <dicraster/render.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace dicraster::bench {
+
+struct Stats {
+    double median = 0, mad = 0;
+};
+
+inline Stats medianMad(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const double med = v[v.size() / 2];
+    for (double& x : v) x = std::fabs(x - med);
+    std::sort(v.begin(), v.end());
+    return {med, v[v.size() / 2]};
+}
+
+inline double seconds(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+struct Options {
+    int runs = 11;
+    bool simd = true;
+    int threads = 1;
+    std::string element;  // empty: all element types
+    bool wants(ElementType t) const { return element.empty() || element == elementName(t); }
+};
+
+constexpr ElementType kAllElements[] = {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4,
+                                        ElementType::Quad8, ElementType::Quad9};
+
+// A speckle texture: random smooth dots (0-255 grey levels), fixed seed.
+inline std::shared_ptr<Texture> speckle(int n, unsigned seed) {
+    std::vector<double> t(static_cast<std::size_t>(n) * n, 40.0);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> pos(0.0, n);
+    const double r = 2.5;
+    for (int k = 0; k < n * n / 40; ++k) {
+        const double cx = pos(rng), cy = pos(rng);
+        for (int j = std::max(0, int(cy - 2 * r)); j < std::min(n, int(cy + 2 * r) + 1); ++j)
+            for (int i = std::max(0, int(cx - 2 * r)); i < std::min(n, int(cx + 2 * r) + 1); ++i) {
+                const double d = std::hypot(i + 0.5 - cx, j + 0.5 - cy);
+                const double w = 0.5 * (1.0 - std::tanh((d - r) / 0.7));
+                auto& v = t[static_cast<std::size_t>(j) * n + i];
+                v = std::max(v, 40.0 + 180.0 * w);
+            }
+    }
+    return std::make_shared<Texture>(n, n, 1, std::move(t));
+}
+
+// A structured patch of nx x ny cells over the unit square, mapped by `place`, with exactly the
+// nodes each element type uses (corners only for tri3/quad4; no centre nodes for quad8).
+// Nodes run counter-clockwise in (s, t); `uv` receives (s, t) per node.
+inline Mesh structuredPatch(ElementType type, int nx, int ny, const std::function<Vec3(double, double)>& place,
+                            std::vector<double>* uv = nullptr) {
+    const bool quadratic = type == ElementType::Tri6 || type == ElementType::Quad8 || type == ElementType::Quad9;
+    const int step = quadratic ? 2 : 1;
+    const int lx = step * nx + 1, ly = step * ny + 1;
+    std::vector<std::int64_t> id(static_cast<std::size_t>(lx) * ly, -1);
+    auto needed = [&](int i, int j) {
+        if (type != ElementType::Quad8) return true;
+        return !(i % 2 == 1 && j % 2 == 1);  // quad8 has no centre node
+    };
+    Mesh mesh;
+    mesh.type = type;
+    for (int j = 0; j < ly; ++j)
+        for (int i = 0; i < lx; ++i) {
+            if (!needed(i, j)) continue;
+            const double s = double(i) / (lx - 1), t = double(j) / (ly - 1);
+            const Vec3 p = place(s, t);
+            id[static_cast<std::size_t>(j) * lx + i] = mesh.nodeCount();
+            mesh.points.insert(mesh.points.end(), {p.x(), p.y(), p.z()});
+            if (uv) uv->insert(uv->end(), {s, t});
+        }
+    auto at = [&](int i, int j) { return id[static_cast<std::size_t>(j) * lx + i]; };
+    auto& k = mesh.connectivity;
+    for (int cj = 0; cj < ny; ++cj)
+        for (int ci = 0; ci < nx; ++ci) {
+            const int i = step * ci, j = step * cj, e = step;
+            const auto a = at(i, j), b = at(i + e, j), c = at(i + e, j + e), d = at(i, j + e);
+            switch (type) {
+                case ElementType::Tri3: k.insert(k.end(), {a, b, c, a, c, d}); break;
+                case ElementType::Quad4: k.insert(k.end(), {a, b, c, d}); break;
+                case ElementType::Tri6: {
+                    const auto ab = at(i + 1, j), bc = at(i + 2, j + 1), ac = at(i + 1, j + 1);
+                    const auto cd = at(i + 1, j + 2), da = at(i, j + 1);
+                    k.insert(k.end(), {a, b, c, ab, bc, ac, a, c, d, ac, cd, da});
+                    break;
+                }
+                case ElementType::Quad8:
+                case ElementType::Quad9: {
+                    k.insert(k.end(), {a, b, c, d, at(i + 1, j), at(i + 2, j + 1), at(i + 1, j + 2), at(i, j + 1)});
+                    if (type == ElementType::Quad9) k.push_back(at(i + 1, j + 1));
+                    break;
+                }
+            }
+        }
+    return mesh;
+}
+
+}  // namespace dicraster::bench

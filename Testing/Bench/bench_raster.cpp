@@ -1,0 +1,124 @@
+// Benchmark 1 of the paper (sec. 5.2): raster-loop throughput of full-sensor single elements (two
+// triangles for tri3/tri6) on a 1600 x 1000 sensor, 5.3 um pixels, 50 mm lens, SS = 1, for the
+// nodal, Catmull-Rom direct and Catmull-Rom LUT-lerp shaders with uv in 0.4-0.6. The error column
+// is against the analytic image: nodal, the linear field at each pixel's ray-plane intersection;
+// textures, coverage (1 = a pixel left uncovered).
+#include "bench_common.hpp"
+
+#include <cstdio>
+
+namespace dicraster::bench {
+namespace {
+
+const char* shaderName(int s) {
+    return s == 0 ? "nodal interp." : s == 1 ? "Catmull-Rom direct" : "Catmull-Rom LUT-lerp";
+}
+
+// Full-sensor element(s) in the plane z = D facing the camera. Corners sit just beyond the sensor.
+Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::shared_ptr<Texture>& tex, int shader) {
+    const auto& K = cam.intrinsics();
+    auto world = [&](double u, double v) {
+        return Vec3((u - K.cx) / K.fx * D, (v - K.cy) / K.fy * D, D);
+    };
+    const double u0 = -1.0, u1 = cam.width(), v0 = -1.0, v1 = cam.height();
+    // Corners ordered so that the element faces the camera (clockwise in the image).
+    const Vec3 c[4] = {world(u0, v1), world(u1, v1), world(u1, v0), world(u0, v0)};
+    auto mid = [](const Vec3& a, const Vec3& b) { return Vec3(0.5 * (a + b)); };
+    Mesh m;
+    m.type = type;
+    std::vector<Vec3> pts;
+    switch (type) {
+        case ElementType::Tri3:
+            pts = {c[0], c[1], c[2], c[3]};
+            m.connectivity = {0, 1, 2, 0, 2, 3};
+            break;
+        case ElementType::Tri6:
+            pts = {c[0], c[1], c[2], c[3], mid(c[0], c[1]), mid(c[1], c[2]), mid(c[0], c[2]), mid(c[2], c[3]), mid(c[3], c[0])};
+            m.connectivity = {0, 1, 2, 4, 5, 6, 0, 2, 3, 6, 7, 8};
+            break;
+        case ElementType::Quad4:
+            pts = {c[0], c[1], c[2], c[3]};
+            m.connectivity = {0, 1, 2, 3};
+            break;
+        case ElementType::Quad8:
+        case ElementType::Quad9:
+            pts = {c[0], c[1], c[2], c[3], mid(c[0], c[1]), mid(c[1], c[2]), mid(c[2], c[3]), mid(c[3], c[0])};
+            m.connectivity = {0, 1, 2, 3, 4, 5, 6, 7};
+            if (type == ElementType::Quad9) {
+                pts.push_back(mid(c[0], c[2]));
+                m.connectivity.push_back(8);
+            }
+            break;
+    }
+    for (const auto& p : pts) m.points.insert(m.points.end(), {p.x(), p.y(), p.z()});
+    const double x0 = c[0].x(), x1 = c[1].x(), y0 = c[2].y(), y1 = c[0].y();
+    if (shader == 0) {
+        NodalShader s;
+        for (const auto& p : pts) s.values.push_back(100.0 + 3.0 * p.x() + 2.0 * p.y());
+        m.shader = s;
+    } else {
+        TextureShader s;
+        s.texture = tex;
+        s.kernel = TextureKernel::CatmullRom;
+        s.evaluation = shader == 1 ? KernelEvaluation::Direct : KernelEvaluation::LookupLerp;
+        for (const auto& p : pts)
+            s.uv.insert(s.uv.end(), {0.4 + 0.2 * (p.x() - x0) / (x1 - x0), 0.4 + 0.2 * (p.y() - y0) / (y1 - y0)});
+        m.shader = s;
+    }
+    return m;
+}
+
+}  // namespace
+
+int benchmarkRaster(const Options& o) {
+    const int W = 1600, H = 1000;
+    const double f = 50e-3 / 5.3e-6;
+    const Camera cam(W, H, Intrinsics{f, f, (W - 1) / 2.0, (H - 1) / 2.0, 0.0}, Pose{});
+    RenderOptions opt;
+    opt.threads = o.threads;
+    opt.simd = o.simd;
+    const Renderer renderer(cam, opt);
+    const auto tex = speckle(1024, 1);
+    const double D = 1.0;
+
+    std::printf("\nBenchmark 1: raster loop, %dx%d, SS=1, %d thread(s), %s kernels, %d runs (median +- MAD)\n", W, H, o.threads,
+                o.simd ? "SIMD" : "scalar", o.runs);
+    std::printf("%-6s %-22s %16s %16s %18s %12s\n", "elem", "shader", "end-to-end [ms]", "raster [ms]",
+                "raster [MPx/s]", "max err");
+    for (ElementType type : kAllElements) {
+        if (!o.wants(type)) continue;
+        for (int shader = 0; shader < 3; ++shader) {
+            const Scene scene{{fullSensorMesh(type, cam, D, tex, shader)}};
+            std::vector<double> total, raster;
+            RenderResult last;
+            for (int r = 0; r < o.runs; ++r) {
+                const auto t0 = std::chrono::steady_clock::now();
+                last = renderer.render(scene);
+                total.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                raster.push_back(last.report.raster_seconds);
+            }
+            // Error against the analytic image: the nodal field is 100 + 3 x + 2 y of the point
+            // the pixel centre's ray hits on z = D; textures are compared on coverage only.
+            double err = 0.0;
+            const auto& K = cam.intrinsics();
+            for (int v = 0; v < H; ++v)
+                for (int u = 0; u < W; ++u) {
+                    const double value = last.image.at(v, u);
+                    if (shader == 0) {
+                        const double x = (u - K.cx) / K.fx * D, y = (v - K.cy) / K.fy * D;
+                        err = std::max(err, std::fabs(value - (100.0 + 3.0 * x + 2.0 * y)));
+                    } else if (value == 0.0) {
+                        err = std::max(err, 1.0);  // an uncovered pixel
+                    }
+                }
+            const Stats t = medianMad(total), r = medianMad(raster);
+            const double mpx = W * H / 1e6;
+            std::printf("%-6s %-22s %8.2f +- %5.2f %8.2f +- %5.2f %10.2f +- %5.2f %12.2e\n",
+                        std::string(elementName(type)).c_str(), shaderName(shader), t.median * 1e3, t.mad * 1e3,
+                        r.median * 1e3, r.mad * 1e3, mpx / r.median, mpx * r.mad / (r.median * r.median), err);
+        }
+    }
+    return 0;
+}
+
+}  // namespace dicraster::bench
