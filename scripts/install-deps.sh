@@ -30,6 +30,8 @@ PACKAGES=(
   # tests, benchmarks, examples
   libopencv-dev libgtest-dev libbenchmark-dev
   python3-pytest python3-numpy
+  # the dicraster command line's progress bar; an independent image decoder in the Python tests
+  python3-tqdm python3-pil
   # headless GUI tests
   xvfb xauth
 )

@@ -1,15 +1,29 @@
 #include "vtkDICRasterFilter.h"
 #include "vtkDICCamera.h"
 #include "vtkDICCameraInternal.h"
+#include "vtkDICSceneConversion.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkCompositeDataIterator.h"
+#include "vtkCompositeDataSet.h"
+#include "vtkDataObject.h"
+#include "vtkDataSet.h"
+#include "vtkDoubleArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkObjectFactory.h"
+#include "vtkPointData.h"
 #include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <dicraster/render.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,14 +34,132 @@ struct vtkDICRasterFilter::Internals
   std::vector<vtkSmartPointer<vtkDICCamera>> Cameras;
 };
 
+namespace
+{
+// The camera's own name where vtkDICCamera has one (SetName), else "camera<i>". A template so
+// that this compiles against a vtkDICCamera with or without GetName().
+template <class Camera>
+std::string CameraName(Camera* camera, int index)
+{
+  if constexpr (requires { camera->GetName(); })
+  {
+    const char* name = camera->GetName();
+    if (name && *name)
+    {
+      return name;
+    }
+  }
+  return "camera" + std::to_string(index);
+}
+
+// Core's Image (row 0 = top of the sensor) as a VTK image (row j = sensor row h - 1 - j).
+vtkSmartPointer<vtkImageData> ToVTKImage(const dicraster::RenderResult& result,
+  const dicraster_vtk::ConvertedScene& converted, const dicraster::Camera& camera, bool truth)
+{
+  const dicraster::Image& image = result.image;
+  const int w = image.width, h = image.height, channels = image.channels;
+  const vtkIdType pixels = static_cast<vtkIdType>(w) * h;
+  auto output = vtkSmartPointer<vtkImageData>::New();
+  output->SetDimensions(w, h, 1);
+  output->SetSpacing(1.0, 1.0, 1.0);
+  output->SetOrigin(0.0, 0.0, 0.0);
+
+  auto sensorIndex = [&](vtkIdType p) {
+    const vtkIdType i = p % w, j = p / w;
+    return static_cast<std::size_t>((h - 1 - j) * static_cast<vtkIdType>(w) + i);
+  };
+
+  vtkNew<vtkDoubleArray> intensity;
+  intensity->SetName("intensity");
+  intensity->SetNumberOfComponents(channels);
+  intensity->SetNumberOfTuples(pixels);
+  double* values = intensity->GetPointer(0);
+  for (vtkIdType p = 0; p < pixels; ++p)
+  {
+    std::copy_n(image.values.data() + sensorIndex(p) * channels, channels, values + p * channels);
+  }
+  output->GetPointData()->SetScalars(intensity);
+  if (!truth)
+  {
+    return output;
+  }
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  vtkNew<vtkDoubleArray> depth;
+  depth->SetName("depth");
+  depth->SetNumberOfTuples(pixels);
+  vtkNew<vtkIdTypeArray> elementId;
+  elementId->SetName("element_id");
+  elementId->SetNumberOfTuples(pixels);
+  vtkNew<vtkIntArray> meshId;
+  meshId->SetName("mesh_id");
+  meshId->SetNumberOfTuples(pixels);
+  vtkNew<vtkDoubleArray> displacement;
+  displacement->SetName("displacement_px");
+  displacement->SetNumberOfComponents(2);
+  displacement->SetNumberOfTuples(pixels);
+  for (vtkIdType p = 0; p < pixels; ++p)
+  {
+    const std::size_t s = sensorIndex(p);
+    const int m = image.mesh_id[s];
+    if (m < 0)
+    {
+      depth->SetValue(p, nan);
+      elementId->SetValue(p, -1);
+      meshId->SetValue(p, -1);
+      displacement->SetTypedComponent(p, 0, nan);
+      displacement->SetTypedComponent(p, 1, nan);
+      continue;
+    }
+    const auto& origin = converted.Origins[static_cast<std::size_t>(m)];
+    const std::int64_t e = image.element_id[s];
+    depth->SetValue(p, image.depth[s]);
+    elementId->SetValue(p, origin.CellIds[static_cast<std::size_t>(e)]);
+    meshId->SetValue(p, origin.Leaf);
+    // One frame per update: frame 0 is the current configuration, frame -1 the reference.
+    const dicraster::Mesh& mesh = converted.Scene.meshes[static_cast<std::size_t>(m)];
+    const double xi = image.parent[2 * s], eta = image.parent[2 * s + 1];
+    const auto now = camera.project(dicraster::surfacePoint(mesh, e, xi, eta, 0));
+    const auto ref = camera.project(dicraster::surfacePoint(mesh, e, xi, eta, -1));
+    for (int c = 0; c < 2; ++c)
+    {
+      displacement->SetTypedComponent(p, c, now && ref ? (*now)[c] - (*ref)[c] : nan);
+    }
+  }
+  output->GetPointData()->AddArray(depth);
+  output->GetPointData()->AddArray(elementId);
+  output->GetPointData()->AddArray(meshId);
+  output->GetPointData()->AddArray(displacement);
+  return output;
+}
+
+std::string LeafName(vtkCompositeDataIterator* it)
+{
+  if (it->HasCurrentMetaData())
+  {
+    const char* name = it->GetCurrentMetaData()->Get(vtkCompositeDataSet::NAME());
+    if (name && *name)
+    {
+      return "block '" + std::string(name) + "'";
+    }
+  }
+  return "block " + std::to_string(it->GetCurrentFlatIndex());
+}
+}
+
 vtkDICRasterFilter::vtkDICRasterFilter()
   : Internal(new Internals)
 {
-  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfInputPorts(2);
   this->SetNumberOfOutputPorts(1);
 }
 
-vtkDICRasterFilter::~vtkDICRasterFilter() = default;
+vtkDICRasterFilter::~vtkDICRasterFilter()
+{
+  this->SetDisplacementArrayName(nullptr);
+  this->SetNodalArrayName(nullptr);
+  this->SetTextureCoordinatesArrayName(nullptr);
+}
 
 void vtkDICRasterFilter::AddCamera(vtkDICCamera* camera)
 {
@@ -75,54 +207,284 @@ vtkMTimeType vtkDICRasterFilter::GetMTime()
 
 int vtkDICRasterFilter::FillInputPortInformation(int port, vtkInformation* info)
 {
-  if (port != 0)
-  {
-    return 0;
-  }
   info->Remove(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE());
-  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
-  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  if (port == 0)
+  {
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkCompositeDataSet");
+    return 1;
+  }
+  if (port == 1)
+  {
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+    return 1;
+  }
+  return 0;
+}
+
+int vtkDICRasterFilter::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The images are of the mesh's time steps; the texture's (port 1) do not matter.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  for (auto* key : { vtkStreamingDemandDrivenPipeline::TIME_STEPS(),
+         vtkStreamingDemandDrivenPipeline::TIME_RANGE() })
+  {
+    if (inInfo && inInfo->Has(key))
+    {
+      outInfo->CopyEntry(inInfo, key);
+    }
+    else
+    {
+      outInfo->Remove(key);
+    }
+  }
+  return 1;
+}
+
+int vtkDICRasterFilter::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  const auto key = vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP();
+  if (outInfo->Has(key))
+  {
+    inInfo->Set(key, outInfo->Get(key));
+  }
+  else
+  {
+    inInfo->Remove(key);
+  }
   return 1;
 }
 
 int vtkDICRasterFilter::RequestData(
-  vtkInformation*, vtkInformationVector** /*inputVector*/, vtkInformationVector* outputVector)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkMultiBlockDataSet* output = vtkMultiBlockDataSet::GetData(outputVector, 0);
-  if (!output)
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
+  vtkImageData* textureImage = vtkImageData::GetData(inputVector[1], 0);
+  if (!output || !input)
   {
-    vtkErrorMacro("No output vtkMultiBlockDataSet.");
+    vtkErrorMacro("Missing input or output.");
     return 0;
   }
+  output->Initialize();
 
-  // Validate the cameras now so that a bad calibration is reported even by the skeleton.
-  for (int i = 0; i < this->GetNumberOfCameras(); ++i)
+  const int cameraCount = this->GetNumberOfCameras();
+  if (cameraCount == 0)
   {
+    vtkErrorMacro("No cameras: AddCamera() at least one vtkDICCamera.");
+    return 0;
+  }
+  std::vector<dicraster::Camera> cameras;
+  std::vector<std::string> names;
+  for (int i = 0; i < cameraCount; ++i)
+  {
+    names.push_back(CameraName(this->GetCamera(i), i));
     std::string error;
-    if (!dicraster_vtk::ToCoreCamera(this->GetCamera(i), &error))
+    auto camera = dicraster_vtk::ToCoreCamera(this->GetCamera(i), &error);
+    if (!camera)
     {
-      vtkErrorMacro("Camera " << i << " is invalid: " << error);
+      vtkErrorMacro("Camera " << i << " ('" << names.back() << "') is invalid: " << error);
       return 0;
+    }
+    cameras.push_back(std::move(*camera));
+  }
+  // Block names must tell the images apart: cameras sharing a name (vtkDICCamera's default is
+  // "camera") get their index appended.
+  const std::vector<std::string> given = names;
+  for (std::size_t i = 0; i < names.size(); ++i)
+  {
+    if (std::count(given.begin(), given.end(), given[i]) > 1)
+    {
+      names[i] = given[i] + std::to_string(i);
     }
   }
 
-  // TODO(next issue): convert the input mesh (cells, point coordinates, displacement and texture
-  // coordinate arrays, time steps) to a dicraster::Scene, render it with one dicraster::Renderer
-  // per camera (RenderOptions: SubSampling, BackgroundValue) and put one vtkImageData per camera
-  // into the output. For now the output is an empty multiblock.
-  output->Initialize();
+  dicraster_vtk::ConversionOptions conversion;
+  conversion.DisplacementArray = this->DisplacementArrayName ? this->DisplacementArrayName : "";
+  conversion.Shading = this->Shading == SHADING_NODAL ? dicraster_vtk::ShadingKind::Nodal
+    : this->Shading == SHADING_TEXTURE                ? dicraster_vtk::ShadingKind::Texture
+                                                      : dicraster_vtk::ShadingKind::Analytic;
+  conversion.NodalArray = this->NodalArrayName ? this->NodalArrayName : "";
+  conversion.TextureCoordinatesArray =
+    this->TextureCoordinatesArrayName ? this->TextureCoordinatesArrayName : "";
+  conversion.Kernel = static_cast<dicraster::TextureKernel>(this->TextureInterpolation);
+  conversion.Function = static_cast<dicraster::AnalyticFunction>(this->AnalyticFunction);
+  conversion.Domain = this->AnalyticDomain == DOMAIN_TEXTURE ? dicraster::AnalyticDomain::Texture
+                                                             : dicraster::AnalyticDomain::Parent;
+  std::copy_n(this->AnalyticParameters, 6, conversion.Parameters.begin());
+  conversion.SkipUnsupportedCells = this->SkipUnsupportedCells;
+
+  dicraster::RenderOptions options;
+  options.subsampling = this->SubSampling;
+  options.background = this->BackgroundValue;
+  options.threads = this->NumberOfThreads;
+  options.cull_back_faces = this->CullBackFaces;
+  options.truth = this->OutputTruthArrays;
+
+  std::vector<vtkSmartPointer<vtkImageData>> images;
+  try
+  {
+    if (this->Shading == SHADING_TEXTURE)
+    {
+      if (!textureImage)
+      {
+        vtkErrorMacro("SHADING_TEXTURE needs a texture vtkImageData on input port 1 "
+                      "(SetInputConnection(1, ...) or SetInputData(1, image)).");
+        return 0;
+      }
+      conversion.Texture = dicraster_vtk::ToCoreTexture(textureImage, conversion.Kernel);
+    }
+
+    dicraster_vtk::ConvertedScene scene;
+    std::string error;
+    if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+    {
+      vtkSmartPointer<vtkCompositeDataIterator> it;
+      it.TakeReference(composite->NewIterator());
+      it->SkipEmptyNodesOn();
+      int leaf = 0;
+      for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+      {
+        const std::string name = LeafName(it);
+        auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
+        if (!ds)
+        {
+          vtkErrorMacro("The input's " << name << " is a "
+                                       << it->GetCurrentDataObject()->GetClassName()
+                                       << ", not a mesh.");
+          return 0;
+        }
+        if (!dicraster_vtk::AppendLeaf(ds, leaf++, name, conversion, scene, error))
+        {
+          vtkErrorMacro(<< error);
+          return 0;
+        }
+      }
+    }
+    else if (!dicraster_vtk::AppendLeaf(
+               vtkDataSet::SafeDownCast(input), 0, "the input", conversion, scene, error))
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+    if (scene.SkippedCells > 0)
+    {
+      vtkWarningMacro("Skipped " << scene.SkippedCells << " unsupported cell(s); the first: "
+                                 << scene.FirstSkipped << ".");
+    }
+    if (scene.Scene.meshes.empty())
+    {
+      vtkWarningMacro("The input has no cells to render; the images are background only.");
+    }
+
+    for (int c = 0; c < cameraCount; ++c)
+    {
+      if (this->CheckAbort())
+      {
+        throw dicraster::Cancelled();
+      }
+      // Core calls back on this thread only; the cameras share the progress range equally.
+      const dicraster::ProgressCallback progress = [this, c, cameraCount](double fraction) {
+        this->UpdateProgress((c + fraction) / cameraCount);
+        return !this->CheckAbort();
+      };
+      const dicraster::Renderer renderer(cameras[static_cast<std::size_t>(c)], options);
+      const dicraster::RenderResult result = renderer.render(scene.Scene, 0, progress);
+      const auto& report = result.report;
+      if (report.elements > 0 && report.rasterised == 0)
+      {
+        vtkWarningMacro("Camera '" << names[static_cast<std::size_t>(c)] << "' sees none of the "
+                                   << report.elements << " elements (behind the camera: "
+                                   << report.behind_camera << ", back-facing: "
+                                   << report.back_facing << ", off the sensor: "
+                                   << report.off_sensor << ", degenerate: " << report.degenerate
+                                   << ").");
+      }
+      images.push_back(ToVTKImage(
+        result, scene, cameras[static_cast<std::size_t>(c)], this->OutputTruthArrays));
+    }
+  }
+  catch (const dicraster::Cancelled&)
+  {
+    vtkWarningMacro("Rendering cancelled; the output is empty.");
+    output->Initialize();
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< e.what());
+    output->Initialize();
+    return 0;
+  }
+
+  // Filled only now, so that a failure above never leaves a half-filled output.
+  output->SetNumberOfBlocks(static_cast<unsigned int>(cameraCount));
+  for (int c = 0; c < cameraCount; ++c)
+  {
+    const auto block = static_cast<unsigned int>(c);
+    output->SetBlock(block, images[block]);
+    output->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), names[block].c_str());
+  }
+  vtkInformation* inData = input->GetInformation();
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const auto time = vtkDataObject::DATA_TIME_STEP();
+  if (inData->Has(time))
+  {
+    output->GetInformation()->Set(time, inData->Get(time));
+  }
+  else if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    output->GetInformation()->Set(
+      time, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
+  }
+  this->UpdateProgress(1.0);
   return 1;
 }
 
 void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
 {
+  static const char* const shadings[] = { "SHADING_NODAL", "SHADING_TEXTURE", "SHADING_ANALYTIC" };
+  static const char* const kernels[] = { "NEAREST", "LINEAR", "CATMULL_ROM", "MITCHELL_NETRAVALI",
+    "CUBIC_BSPLINE", "LANCZOS3", "QUINTIC_BSPLINE" };
+  static const char* const functions[] = { "ANALYTIC_CONSTANT", "ANALYTIC_LINEAR",
+    "ANALYTIC_QUADRATIC", "ANALYTIC_SINUSOIDAL", "ANALYTIC_CHECKERBOARD", "ANALYTIC_LAMBERTIAN" };
+  auto str = [](const char* s) { return s ? s : "(none)"; };
+
   this->Superclass::PrintSelf(os, indent);
+  os << indent << "DisplacementArrayName: " << str(this->DisplacementArrayName) << "\n";
+  os << indent << "Shading: " << shadings[this->Shading] << "\n";
+  os << indent << "NodalArrayName: " << str(this->NodalArrayName) << "\n";
+  os << indent << "TextureCoordinatesArrayName: "
+     << (this->TextureCoordinatesArrayName ? this->TextureCoordinatesArrayName
+                                           : "(the active TCoords)")
+     << "\n";
+  os << indent << "TextureInterpolation: " << kernels[this->TextureInterpolation] << "\n";
+  os << indent << "AnalyticFunction: " << functions[this->AnalyticFunction] << "\n";
+  os << indent << "AnalyticParameters:";
+  for (double p : this->AnalyticParameters)
+  {
+    os << " " << p;
+  }
+  os << "\n";
+  os << indent << "AnalyticDomain: "
+     << (this->AnalyticDomain == DOMAIN_TEXTURE ? "DOMAIN_TEXTURE" : "DOMAIN_PARENT") << "\n";
   os << indent << "SubSampling: " << this->SubSampling << "\n";
   os << indent << "BackgroundValue: " << this->BackgroundValue << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "OutputTruthArrays: " << (this->OutputTruthArrays ? "On" : "Off") << "\n";
+  os << indent << "CullBackFaces: " << (this->CullBackFaces ? "On" : "Off") << "\n";
+  os << indent << "SkipUnsupportedCells: " << (this->SkipUnsupportedCells ? "On" : "Off") << "\n";
   os << indent << "NumberOfCameras: " << this->GetNumberOfCameras() << "\n";
   for (int i = 0; i < this->GetNumberOfCameras(); ++i)
   {
-    os << indent << "Camera " << i << ":\n";
+    os << indent << "Camera " << i << " ('" << CameraName(this->GetCamera(i), i) << "'):\n";
     this->GetCamera(i)->PrintSelf(os, indent.GetNextIndent());
   }
 }

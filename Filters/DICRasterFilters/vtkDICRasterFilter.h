@@ -1,13 +1,51 @@
 /**
  * @class   vtkDICRasterFilter
- * @brief   Renders synthetic DIC camera images of a finite-element surface mesh.
+ * @brief   Renders the images calibrated DIC cameras would record of a deforming FE surface.
  *
- * Input: a vtkUnstructuredGrid or vtkPolyData surface mesh (tri3/tri6/quad4/quad8/quad9 cells).
- * Output: a vtkMultiBlockDataSet with one image per camera.
+ * Input port 0: a vtkUnstructuredGrid, a vtkPolyData, or a composite dataset
+ * (vtkMultiBlockDataSet, vtkPartitionedDataSetCollection, ...) whose leaves are such meshes; all
+ * leaves form one scene, so they hide each other. Cells rendered: VTK_TRIANGLE, VTK_QUAD,
+ * VTK_QUADRATIC_TRIANGLE, VTK_QUADRATIC_QUAD, VTK_BIQUADRATIC_QUAD and the Lagrange triangle and
+ * quadrilateral of order <= 2. Volume cells (linear and quadratic tetrahedra, hexahedra, wedges,
+ * pyramids) contribute their boundary faces with the higher-order nodes kept (a hex20 gives quad8
+ * faces): DIC sees surfaces. Any other cell (polygons, strips, lines, vertices, ...) is an error
+ * naming the cell, unless SkipUnsupportedCells is on; then it is left out with a warning.
  *
- * SKELETON: the cameras and render options are stored and validated, but RequestData does not
- * render yet (it produces an empty vtkMultiBlockDataSet); the conversion of the mesh to
- * dicraster::Scene and the call to dicraster::Renderer come in the next issue.
+ * Optional input port 1: a vtkImageData texture (SHADING_TEXTURE), 1 (grey) or 3 (RGB)
+ * components of any scalar type, rendered in the image's own units (0-255 for 8-bit). Texture
+ * coordinates follow VTK/OpenGL: (0, 0) is the texture's first point (its lower-left corner when
+ * displayed), s along x, t along y, texel (i, j) centred at ((i + 1/2) / w, (j + 1/2) / h).
+ *
+ * Deformation: the points are the reference configuration and the point-data array
+ * DisplacementArrayName (3 components) the displacement of the current time step; without a name
+ * the mesh is rendered as it is. The filter passes the input's TIME_STEPS through and renders the
+ * time requested downstream (UpdateTimeStep), one frame per update.
+ *
+ * vtkExodusIIReader pitfall: by default (ApplyDisplacements on) the reader adds its displacement
+ * variable to the points. Rendering that output without DisplacementArrayName gives the right
+ * image but a zero displacement_px truth (the reference configuration is lost); naming the
+ * displacement array as well applies it twice. Feed it with ApplyDisplacements off and
+ * SetDisplacementArrayName("DISP") (the reader's name for the DISP_X/Y/Z variables).
+ *
+ * Output port 0: a vtkMultiBlockDataSet, block i the vtkImageData of camera i, named after the
+ * camera (vtkCompositeDataSet::NAME(); "camera<i>" for an unnamed one; cameras sharing a name
+ * get their index appended, so two default-named cameras give "camera0", "camera1"), dimensions
+ * (w, h, 1), spacing 1, origin 0, point data "intensity" (double, one component per shader channel). VTK's
+ * image convention: point (i, j) is pixel column i of sensor row h - 1 - j, so ParaView shows the
+ * image upright and vtkPNGWriter/vtkTIFFWriter write files that open upright elsewhere. With
+ * OutputTruthArrays on, per pixel, from the sub-sample at the pixel centre:
+ * - "depth": camera z of the visible point (world units), NaN on background (NaN rather than
+ *   +inf, so that ParaView's colour range stays finite);
+ * - "element_id" (vtkIdType): the id of the input cell seen, -1 on background (for a volume cell,
+ *   the volume cell whose face is seen);
+ * - "mesh_id" (int): the leaf of the input seen (the index in a composite's leaf order, empty
+ *   leaves skipped; 0 for a single dataset), -1 on background;
+ * - "displacement_px" (2 components): project(x at the current frame) - project(x at the
+ *   reference) of the material point seen, in pixels, through the full camera model (distortion
+ *   included): what a perfect DIC measures. NaN on background.
+ *
+ * Errors (bad input, cameras or arrays, anything Core refuses) are reported with vtkErrorMacro
+ * and leave the output empty; a cancelled render (AbortExecute) leaves it empty with a warning.
  */
 #ifndef vtkDICRasterFilter_h
 #define vtkDICRasterFilter_h
@@ -26,9 +64,45 @@ public:
   vtkTypeMacro(vtkDICRasterFilter, vtkMultiBlockDataSetAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+  enum ShadingModes
+  {
+    SHADING_NODAL = 0,    // a point-data array interpolated by the shape functions
+    SHADING_TEXTURE = 1,  // the texture on port 1 at the interpolated texture coordinate
+    SHADING_ANALYTIC = 2  // an analytic function of the parent or texture coordinate
+  };
+
+  enum TextureInterpolations
+  {
+    NEAREST = 0,
+    LINEAR = 1,
+    CATMULL_ROM = 2,
+    MITCHELL_NETRAVALI = 3, // B = C = 1/3; smooths slightly
+    CUBIC_BSPLINE = 4,      // interpolating (the texture is prefiltered)
+    LANCZOS3 = 5,
+    QUINTIC_BSPLINE = 6 // interpolating (the texture is prefiltered)
+  };
+
+  // Analytic functions of (a, b), parameters p0..p5 (Core's shader.hpp):
+  enum AnalyticFunctions
+  {
+    ANALYTIC_CONSTANT = 0,     // p0
+    ANALYTIC_LINEAR = 1,       // p0 + p1 a + p2 b
+    ANALYTIC_QUADRATIC = 2,    // p0 + p1 a + p2 b + p3 a^2 + p4 a b + p5 b^2
+    ANALYTIC_SINUSOIDAL = 3,   // p0 + p1 sin(2 pi (p2 a + p3 b) + p4)
+    ANALYTIC_CHECKERBOARD = 4, // p0 + p1 tanh(sin(pi a / p2) sin(pi b / p2) p3)
+    ANALYTIC_LAMBERTIAN = 5    // p0 + p1 max(0, n . l), light along (p2, p3, p4) in camera axes
+  };
+
+  enum AnalyticDomains
+  {
+    DOMAIN_PARENT = 0,  // (a, b) = the element's parent coordinate (xi, eta)
+    DOMAIN_TEXTURE = 1  // (a, b) = the interpolated texture coordinate (s, t)
+  };
+
   ///@{
   /**
-   * The cameras rendered, one output image each. A camera is referenced, not copied.
+   * The cameras rendered, one output image each. A camera is referenced, not copied; changing
+   * it re-executes the filter.
    */
   void AddCamera(vtkDICCamera* camera);
   void RemoveAllCameras();
@@ -38,7 +112,72 @@ public:
 
   ///@{
   /**
-   * Sub-samples per pixel axis (S^2 per pixel), 1-16. Default 2.
+   * Point-data array (3 components) holding the displacement of the current time step from the
+   * points' reference position. Not set (default): the mesh is rendered undeformed. Named but
+   * missing or not 3-component: an error.
+   */
+  vtkSetStringMacro(DisplacementArrayName);
+  vtkGetStringMacro(DisplacementArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * What intensity a visible surface point gets. Default SHADING_ANALYTIC (a constant 1, needs
+   * no array or texture).
+   */
+  vtkSetClampMacro(Shading, int, SHADING_NODAL, SHADING_ANALYTIC);
+  vtkGetMacro(Shading, int);
+  void SetShadingToNodal() { this->SetShading(SHADING_NODAL); }
+  void SetShadingToTexture() { this->SetShading(SHADING_TEXTURE); }
+  void SetShadingToAnalytic() { this->SetShading(SHADING_ANALYTIC); }
+  ///@}
+
+  ///@{
+  /**
+   * Point-data array of SHADING_NODAL, 1 to 8 components (the image's channels).
+   */
+  vtkSetStringMacro(NodalArrayName);
+  vtkGetStringMacro(NodalArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * Point-data array of texture coordinates (2 components; a 3rd is ignored) for SHADING_TEXTURE
+   * and DOMAIN_TEXTURE. Not set (default): the point data's active TCoords.
+   */
+  vtkSetStringMacro(TextureCoordinatesArrayName);
+  vtkGetStringMacro(TextureCoordinatesArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * Texture reconstruction kernel. Default CATMULL_ROM.
+   */
+  vtkSetClampMacro(TextureInterpolation, int, NEAREST, QUINTIC_BSPLINE);
+  vtkGetMacro(TextureInterpolation, int);
+  ///@}
+
+  ///@{
+  /**
+   * SHADING_ANALYTIC: the function (default ANALYTIC_CONSTANT), its six parameters (default
+   * 1, 0, 0, 0, 0, 0) and the coordinates it is evaluated in (default DOMAIN_PARENT).
+   */
+  vtkSetClampMacro(AnalyticFunction, int, ANALYTIC_CONSTANT, ANALYTIC_LAMBERTIAN);
+  vtkGetMacro(AnalyticFunction, int);
+  vtkSetVectorMacro(AnalyticParameters, double, 6);
+  void SetAnalyticParameters(double p0, double p1, double p2, double p3, double p4, double p5)
+  {
+    const double p[6] = { p0, p1, p2, p3, p4, p5 };
+    this->SetAnalyticParameters(p);
+  }
+  vtkGetVectorMacro(AnalyticParameters, double, 6);
+  vtkSetClampMacro(AnalyticDomain, int, DOMAIN_PARENT, DOMAIN_TEXTURE);
+  vtkGetMacro(AnalyticDomain, int);
+  ///@}
+
+  ///@{
+  /**
+   * Sub-samples per pixel axis (S^2 per pixel, averaged), 1-16. Default 2.
    */
   vtkSetClampMacro(SubSampling, int, 1, 16);
   vtkGetMacro(SubSampling, int);
@@ -46,10 +185,49 @@ public:
 
   ///@{
   /**
-   * Value of pixels no element covers. Default 0.
+   * Value of pixels (every channel) no element covers. Default 0.
    */
   vtkSetMacro(BackgroundValue, double);
   vtkGetMacro(BackgroundValue, double);
+  ///@}
+
+  ///@{
+  /**
+   * Worker threads; 0 (default) = all cores. The image does not depend on it.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, VTK_INT_MAX);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  ///@{
+  /**
+   * Adds the depth, element_id, mesh_id and displacement_px arrays. Default off.
+   */
+  vtkSetMacro(OutputTruthArrays, bool);
+  vtkGetMacro(OutputTruthArrays, bool);
+  vtkBooleanMacro(OutputTruthArrays, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Skips elements whose normal faces away from the camera everywhere. Default off, because a
+   * simulation's surface is often open (a plate, a shell, one side of a specimen) and seen from
+   * behind it must still render; culling only speeds up closed surfaces. The front side is the
+   * one from which the element's nodes run counter-clockwise (VTK's outward normal).
+   */
+  vtkSetMacro(CullBackFaces, bool);
+  vtkGetMacro(CullBackFaces, bool);
+  vtkBooleanMacro(CullBackFaces, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Leave out cells DICRaster cannot render (with one warning giving their number) instead of
+   * failing. Default off.
+   */
+  vtkSetMacro(SkipUnsupportedCells, bool);
+  vtkGetMacro(SkipUnsupportedCells, bool);
+  vtkBooleanMacro(SkipUnsupportedCells, bool);
   ///@}
 
   /**
@@ -62,11 +240,27 @@ protected:
   ~vtkDICRasterFilter() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+  int RequestUpdateExtent(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
   int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
 
+  char* DisplacementArrayName = nullptr;
+  int Shading = SHADING_ANALYTIC;
+  char* NodalArrayName = nullptr;
+  char* TextureCoordinatesArrayName = nullptr;
+  int TextureInterpolation = CATMULL_ROM;
+  int AnalyticFunction = ANALYTIC_CONSTANT;
+  double AnalyticParameters[6] = { 1.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
+  int AnalyticDomain = DOMAIN_PARENT;
   int SubSampling = 2;
   double BackgroundValue = 0.0;
+  int NumberOfThreads = 0;
+  bool OutputTruthArrays = false;
+  bool CullBackFaces = false;
+  bool SkipUnsupportedCells = false;
 
 private:
   vtkDICRasterFilter(const vtkDICRasterFilter&) = delete;

@@ -2,14 +2,42 @@
 
 The VTK classes of the DICRaster::Filters module, wrapped for Python:
 
-    vtkDICCamera        a calibrated camera (OpenCV conventions, see README.md)
-    vtkDICRasterFilter  surface mesh -> one image per camera (vtkMultiBlockDataSet)
+    vtkDICCamera         a calibrated camera (OpenCV conventions, see README.md)
+    vtkDICRasterFilter   surface mesh -> one image per camera (vtkMultiBlockDataSet)
+    vtkDICSpeckleSource  a procedural speckle texture
+
+and the Python helpers built on them:
+
+    image_to_numpy(img)               a filter output image as a NumPy array, row 0 = top of sensor
+    stereo_rig(standoff, angle, ...)  two vtkDICCameras looking at a target
+    render_sequence(source, cameras, out_dir, ...)
+                                      every time step x camera to TIFF/PNG/BMP files plus one
+                                      OpenCV calibration YAML per camera
+    read_mesh(path)                   a reader for .e/.exo/.ex2, .vtu, .vtp, .vtk, .pvd set up
+                                      the way the filter needs it (reference points + displacement)
+
+and the command line `dicraster render ...` (dicraster.cli; `dicraster render --help`).
 
 Works in Debian's /usr/bin/python3 and in ParaView's pvpython/pvbatch (source build/env.sh to use
-a build tree).
+a build tree, or after `make install`).
 """
 
 # The extension module imports the VTK modules it depends on (vtkmodules.vtkCommonCore, ...).
-from .DICRasterFilters import vtkDICCamera, vtkDICRasterFilter
+from .DICRasterFilters import vtkDICCamera, vtkDICRasterFilter, vtkDICSpeckleSource
 
-__all__ = ["vtkDICCamera", "vtkDICRasterFilter"]
+from .images import image_to_numpy, to_grey_levels
+from .readers import read_mesh, planar_texture_coordinates
+from .rig import stereo_rig
+from .render import render_sequence
+
+__all__ = [
+    "vtkDICCamera",
+    "vtkDICRasterFilter",
+    "vtkDICSpeckleSource",
+    "image_to_numpy",
+    "to_grey_levels",
+    "stereo_rig",
+    "render_sequence",
+    "read_mesh",
+    "planar_texture_coordinates",
+]

@@ -1,0 +1,351 @@
+"""Mesh readers set up the way vtkDICRasterFilter needs them, and planar texture coordinates.
+
+The filter wants the REFERENCE (undeformed) points plus a displacement array, so that it can
+place the material point seen at each pixel in both configurations. vtkExodusIIReader adds the
+displacement to the points by default (ApplyDisplacements on): fed to the filter together with
+the displacement array, the deformation would be applied twice. read_mesh() switches that off.
+Series of .vtu/.vtp files (.pvd, .series) must likewise hold reference points and a displacement
+array, as MOOSE's and most solvers' outputs do.
+"""
+import contextlib
+import json
+import os
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+import numpy as np
+from vtkmodules.util import numpy_support
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonDataModel import (vtkCompositeDataSet, vtkDataObjectTreeIterator,
+                                           vtkDataSet, vtkUnstructuredGrid)
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
+
+from .vtkerrors import ErrorCollector
+
+EXODUS_EXTENSIONS = (".e", ".exo", ".ex2", ".exii", ".g", ".gen")
+
+
+class MeshError(ValueError):
+    """A mesh file that cannot be used, with the reason."""
+
+
+@contextlib.contextmanager
+def captured_stderr(sink):
+    """Collects what C libraries write to file descriptor 2 (the Exodus library prints its
+    errors there, several lines each) into the list `sink`, one string per line."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield sink
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            sink.extend(line.strip() for line in tmp.read().decode("utf-8", "replace")
+                        .splitlines() if line.strip())
+
+
+# An Exodus II file is a netCDF file: classic/64-bit offset/CDF-5 or netCDF-4 (HDF5) magic.
+EXODUS_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+
+
+def _exodus_reader(path):
+    from vtkmodules.vtkIOExodus import vtkExodusIIReader
+
+    with open(path, "rb") as f:
+        head = f.read(8)
+    if not head.startswith(EXODUS_MAGIC):
+        raise MeshError(f"{path}: not an Exodus II file (no netCDF/HDF5 header)")
+    reader = vtkExodusIIReader()
+    lines = []
+    with captured_stderr(lines):
+        readable = reader.CanReadFile(path)
+    if not readable:
+        detail = next((line for line in lines if "ERROR" in line), "")
+        raise MeshError(f"{path}: not a readable Exodus II file {detail}".strip())
+    reader.SetFileName(path)
+    errors = ErrorCollector(reader)
+    with captured_stderr(lines):
+        reader.UpdateInformation()
+    if lines and not errors.messages:
+        errors.messages.append(lines[-1])
+    errors.raise_if_any(f"cannot read {path}")
+    # Reference points + displacement array; see the module docstring.
+    reader.ApplyDisplacementsOff()
+    reader.SetAllArrayStatus(vtkExodusIIReader.NODAL, 1)
+    errors.close()
+    merge = MergeBlocks()
+    merge.SetInputConnection(reader.GetOutputPort())
+    merge.reader = reader  # keeps the reader reachable from what read_mesh returns
+    return merge
+
+
+def _xml_or_legacy_reader(path, ext):
+    from vtkmodules.vtkIOLegacy import vtkDataSetReader
+    from vtkmodules.vtkIOXML import (vtkXMLMultiBlockDataReader, vtkXMLPolyDataReader,
+                                     vtkXMLUnstructuredGridReader)
+
+    cls = {".vtu": vtkXMLUnstructuredGridReader, ".vtp": vtkXMLPolyDataReader,
+           ".vtm": vtkXMLMultiBlockDataReader, ".vtk": vtkDataSetReader}[ext]
+    reader = cls()
+    reader.SetFileName(path)
+    if ext == ".vtk":
+        reader.ReadAllScalarsOn()
+        reader.ReadAllVectorsOn()
+        reader.ReadAllTCoordsOn()
+        reader.ReadAllFieldsOn()
+    return reader
+
+
+def read_mesh(path):
+    """A VTK algorithm producing the mesh in `path`, time steps included.
+
+    .e/.exo/.ex2 (Exodus II): vtkExodusIIReader with ApplyDisplacements OFF and every nodal
+    (point) result array on, its element blocks merged into one vtkUnstructuredGrid (points are
+    not merged across blocks, so blocks that merely touch keep their own nodes).
+    .vtu/.vtp/.vtk (legacy)/.vtm: VTK's readers (a .vtm's blocks are merged likewise).
+    .pvd and ParaView's .series files (a JSON list of files and times): one file per time step,
+    TIME_STEPS taken from the collection.
+
+    Returns the algorithm (use GetOutputPort(); UpdateTimeStep(t) reads time t). Raises
+    FileNotFoundError for a missing file and MeshError for an unknown extension or a file whose
+    header cannot be read.
+    """
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"mesh file not found: {path}")
+    lower = path.lower()
+    ext = os.path.splitext(lower)[1]
+    if ext in EXODUS_EXTENSIONS or ".e-s" in os.path.basename(lower):
+        algorithm = _exodus_reader(path)
+    elif lower.endswith(".series"):
+        algorithm = SeriesReader(_series_entries_json(path), path)
+    elif ext == ".pvd":
+        algorithm = SeriesReader(_series_entries_pvd(path), path)
+    elif ext in (".vtu", ".vtp", ".vtk", ".vtm"):
+        algorithm = _xml_or_legacy_reader(path, ext)
+        if ext == ".vtm":
+            merge = MergeBlocks()
+            merge.SetInputConnection(algorithm.GetOutputPort())
+            merge.reader = algorithm
+            algorithm = merge
+    else:
+        raise MeshError(f"{path}: unknown mesh format {ext!r} "
+                        "(.e/.exo/.ex2, .vtu, .vtp, .vtk, .vtm, .pvd, .series)")
+    errors = ErrorCollector(algorithm, getattr(algorithm, "reader", None))
+    algorithm.UpdateInformation()
+    errors.raise_if_any(f"cannot read {path}")
+    errors.close()
+    return algorithm
+
+
+def time_steps_of(algorithm, port=0):
+    """The TIME_STEPS `algorithm` advertises on `port` (after UpdateInformation), [] if none."""
+    algorithm.UpdateInformation()
+    info = algorithm.GetOutputInformation(port)
+    if info.Has(SDDP.TIME_STEPS()):
+        return list(info.Get(SDDP.TIME_STEPS()))
+    return []
+
+
+class MergeBlocks(VTKPythonAlgorithmBase):
+    """The leaves of a composite dataset appended into one vtkUnstructuredGrid (no point merging;
+    point arrays present in every leaf are kept). VTK 9.2 has no vtkMergeBlocks and
+    vtkAppendFilter takes datasets only."""
+
+    def __init__(self):
+        super().__init__(nInputPorts=1, inputType="vtkDataObject", nOutputPorts=1,
+                         outputType="vtkUnstructuredGrid")
+
+    def RequestData(self, request, inInfo, outInfo):
+        from vtkmodules.vtkFiltersCore import vtkAppendFilter
+
+        inp = inInfo[0].GetInformationObject(0).Get(vtkCompositeDataSet.DATA_OBJECT())
+        out = vtkUnstructuredGrid.GetData(outInfo)
+        if isinstance(inp, vtkDataSet):
+            leaves = [inp]
+        elif isinstance(inp, vtkCompositeDataSet):
+            leaves = []
+            it = vtkDataObjectTreeIterator()
+            it.SetDataSet(inp)
+            it.VisitOnlyLeavesOn()
+            it.SkipEmptyNodesOn()
+            it.InitTraversal()
+            while not it.IsDoneWithTraversal():
+                leaf = it.GetCurrentDataObject()
+                if isinstance(leaf, vtkDataSet) and leaf.GetNumberOfCells() > 0:
+                    leaves.append(leaf)
+                it.GoToNextItem()
+        else:
+            return 0
+        if not leaves:
+            return 1
+        append = vtkAppendFilter()
+        append.MergePointsOff()
+        for leaf in leaves:
+            append.AddInputData(leaf)
+        append.Update()
+        out.ShallowCopy(append.GetOutput())
+        return 1
+
+
+class SeriesReader(VTKPythonAlgorithmBase):
+    """One mesh file per time step (a .pvd collection or a .series file): advertises the times
+    and reads the file of the requested one (the last step at or before it)."""
+
+    def __init__(self, entries, origin):
+        if not entries:
+            raise MeshError(f"{origin}: the collection lists no files")
+        self.entries = sorted(entries)
+        self.origin = origin
+        for _, path in self.entries:
+            if not os.path.isfile(path):
+                raise FileNotFoundError(f"{origin} lists a missing file: {path}")
+        self._readers = {}
+        first = self._reader(self.entries[0][1])
+        first.UpdateDataObject()
+        kind = first.GetOutputDataObject(0).GetClassName()
+        super().__init__(nInputPorts=0, nOutputPorts=1, outputType=kind)
+
+    def _reader(self, path):
+        if path not in self._readers:
+            ext = os.path.splitext(path.lower())[1]
+            if ext not in (".vtu", ".vtp", ".vtk"):
+                raise MeshError(f"{self.origin}: cannot read series member {path} "
+                                "(.vtu, .vtp or .vtk)")
+            self._readers[path] = _xml_or_legacy_reader(path, ext)
+        return self._readers[path]
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        times = [t for t, _ in self.entries]
+        info = outInfo.GetInformationObject(0)
+        info.Set(SDDP.TIME_STEPS(), times, len(times))
+        info.Set(SDDP.TIME_RANGE(), [times[0], times[-1]], 2)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else None
+        path = self.entries[0][1]
+        if t is not None:
+            for time, p in self.entries:
+                if time <= t + 1e-12 * max(1.0, abs(t)):
+                    path = p
+        reader = self._reader(path)
+        errors = ErrorCollector(reader)
+        reader.Update()
+        errors.close()
+        if errors.messages:
+            self.last_error = f"cannot read {path}: {errors.messages[0]}"
+            return 0
+        out = self.GetOutputDataObject(0)
+        out.ShallowCopy(reader.GetOutputDataObject(0))
+        if t is not None:
+            out.GetInformation().Set(out.DATA_TIME_STEP(), t)
+        return 1
+
+
+def _series_entries_pvd(path):
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as e:
+        raise MeshError(f"{path}: not a readable .pvd file ({e})") from None
+    base = os.path.dirname(path)
+    entries = []
+    for ds in root.iter("DataSet"):
+        if ds.get("part", "0") not in ("0", ""):
+            raise MeshError(f"{path}: multi-part .pvd collections are not supported")
+        entries.append((float(ds.get("timestep", len(entries))),
+                        os.path.join(base, ds.get("file", ""))))
+    return entries
+
+
+def _series_entries_json(path):
+    try:
+        with open(path) as f:
+            files = json.load(f)["files"]
+        base = os.path.dirname(path)
+        return [(float(e["time"]), os.path.join(base, e["name"])) for e in files]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise MeshError(f"{path}: not a readable .series file ({e})") from None
+
+
+def planar_basis(points):
+    """Centre c and orthonormal axes (e1, e2, n) of the least-squares plane of `points` (n x 3):
+    e1, e2 the two largest principal directions, n the normal; each axis' largest-magnitude
+    component is made positive (e2 = n x e1 keeps the frame right-handed) so that the result
+    does not depend on the SVD's sign choices."""
+    points = np.asarray(points, dtype=float)
+    c = points.mean(axis=0)
+    _, s, vt = np.linalg.svd(points - c, full_matrices=False)
+    if len(s) < 2 or s[1] <= 1e-12 * max(s[0], 1e-300):
+        raise MeshError("the mesh is degenerate (its points lie on a line): no plane to "
+                        "project a texture onto")
+    e1, n = vt[0], np.cross(vt[0], vt[1])
+    e1 = e1 * np.sign(e1[np.argmax(np.abs(e1))])
+    n = n * np.sign(n[np.argmax(np.abs(n))])
+    n /= np.linalg.norm(n)
+    return c, e1, np.cross(n, e1), n
+
+
+def planar_coordinates(points):
+    """Texture coordinates by projection onto the best-fit plane (planar_basis): a = (p - c) . e1,
+    b = (p - c) . e2, s = (a - min a) / L, t = (b - min b) / L with L = max(extent of a, extent
+    of b), so the texture's unit square covers the mesh with square texels (the shorter side
+    spans less than [0, 1]). Surfaces steep to the plane (the sides of a block) get the texture
+    smeared along the normal."""
+    c, e1, e2, _ = planar_basis(points)
+    d = np.asarray(points, dtype=float) - c
+    a, b = d @ e1, d @ e2
+    length = max(a.max() - a.min(), b.max() - b.min())
+    return np.column_stack([(a - a.min()) / length, (b - b.min()) / length])
+
+
+class PlanarTextureCoordinates(VTKPythonAlgorithmBase):
+    """Adds planar_coordinates() of the input's points as the active TCoords (array name
+    `name`), unless the input already has TCoords and `force` is off. The coordinates are those of
+    the first points seen (the reference configuration) and kept for the later time steps, so
+    the texture stays attached to the material."""
+
+    def __init__(self, name="TCoords", force=False):
+        super().__init__(nInputPorts=1, inputType="vtkDataSet", nOutputPorts=1,
+                         outputType="vtkDataSet")
+        self.name, self.force = name, force
+        self._tcoords = None
+
+    def RequestDataObject(self, request, inInfo, outInfo):
+        inp = inInfo[0].GetInformationObject(0).Get(vtkDataSet.DATA_OBJECT())
+        out = outInfo.GetInformationObject(0).Get(vtkDataSet.DATA_OBJECT())
+        if inp is not None and (out is None or not out.IsA(inp.GetClassName())):
+            out = inp.NewInstance()
+            outInfo.GetInformationObject(0).Set(vtkDataSet.DATA_OBJECT(), out)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        inp = vtkDataSet.GetData(inInfo[0])
+        out = vtkDataSet.GetData(outInfo)
+        out.ShallowCopy(inp)
+        if inp.GetPointData().GetTCoords() is not None and not self.force:
+            return 1
+        n = inp.GetNumberOfPoints()
+        if self._tcoords is None or self._tcoords.shape[0] != n:
+            if n < 3:
+                return 0
+            pts = numpy_support.vtk_to_numpy(inp.GetPoints().GetData())
+            self._tcoords = planar_coordinates(pts)
+        arr = numpy_support.numpy_to_vtk(self._tcoords, deep=1)
+        arr.SetName(self.name)
+        out.GetPointData().SetTCoords(arr)
+        return 1
+
+
+def planar_texture_coordinates(algorithm, name="TCoords", force=False):
+    """`algorithm`'s output with planar TCoords added (PlanarTextureCoordinates); returns the new
+    algorithm."""
+    tc = PlanarTextureCoordinates(name, force)
+    tc.SetInputConnection(algorithm.GetOutputPort())
+    tc.upstream = algorithm
+    return tc
