@@ -19,6 +19,7 @@ add_library(DICRasterCore
   src/raster.cpp
   src/render.cpp
   src/simd/newton_batch.cpp
+  src/simd/texture_cubic_batch.cpp
 )
 add_library(DICRaster::Core ALIAS DICRasterCore)
 target_include_directories(DICRasterCore PUBLIC

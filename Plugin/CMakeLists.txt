@@ -27,11 +27,54 @@ set(DICRASTER_PLUGIN_DIR
 set_property(GLOBAL PROPERTY DICRASTER_PLUGIN_DIR "${DICRASTER_PLUGIN_DIR}")
 
 if (DICRASTER_BUILD_TESTING)
-  # pvpython loads the plugin from the build tree and creates the "DIC Camera Images" proxy.
+  set(with_env ${PROJECT_SOURCE_DIR}/cmake/with-env.sh ${PROJECT_BINARY_DIR}/env.sh)
+  set(testing_dir ${CMAKE_CURRENT_SOURCE_DIR}/Testing)
+  set(examples_dir ${PROJECT_SOURCE_DIR}/Examples/ParaView)
+  set(plugin_so "${DICRASTER_PLUGIN_DIR}/DICRaster.so")
+  find_program(DICRASTER_PARAVIEW NAMES paraview HINTS "${ParaView_PREFIX_PATH}/bin" /usr/bin
+    DOC "ParaView's GUI client (GUI test)")
+  # ParaView's render windows are X windows, also offscreen: tests that render run under Xvfb.
+  # xvfb-run -a picks a free display but races with a concurrent xvfb-run, hence the lock.
+  find_program(DICRASTER_XVFB_RUN NAMES xvfb-run DOC "xvfb-run (tests that render)")
+  if (DICRASTER_XVFB_RUN)
+    set(xvfb ${DICRASTER_XVFB_RUN} -a -s "-screen 0 1280x1024x24")
+  else ()
+    message(WARNING "xvfb-run not found: the ParaView state and GUI tests are not added and the "
+                    "plugin test skips its render-view check")
+    set(xvfb)
+  endif ()
+
+  # 1. pvpython: proxies, defaults, groups, enumerations, array lists, rigs and images.
   add_test(NAME dicraster-plugin-pvpython
-    COMMAND ${PROJECT_SOURCE_DIR}/cmake/with-env.sh ${PROJECT_BINARY_DIR}/env.sh
-            ${DICRASTER_PVPYTHON} --force-offscreen-rendering
-            ${CMAKE_CURRENT_SOURCE_DIR}/Testing/test_plugin.py
-            "${DICRASTER_PLUGIN_DIR}/DICRaster.so")
-  set_tests_properties(dicraster-plugin-pvpython PROPERTIES TIMEOUT 120 LABELS "vtk;plugin")
+    COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} --force-offscreen-rendering
+            ${testing_dir}/test_plugin.py "${plugin_so}")
+  # 2. pvbatch runs the example script; its PNG and YAML files are checked from /usr/bin/python3.
+  add_test(NAME dicraster-pvbatch-render-stereo
+    COMMAND ${with_env} ${DICRASTER_PYTHON} ${testing_dir}/test_render_stereo.py
+            ${DICRASTER_PVBATCH} ${examples_dir}/render_stereo.py)
+  set_tests_properties(dicraster-plugin-pvpython dicraster-pvbatch-render-stereo PROPERTIES
+    TIMEOUT 300 LABELS "vtk;plugin"
+    # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  if (DICRASTER_XVFB_RUN)
+    set_tests_properties(dicraster-plugin-pvpython PROPERTIES RESOURCE_LOCK xvfb)
+    # 3. The example state file loads on the bundled data and shows both cameras' images.
+    add_test(NAME dicraster-paraview-state
+      COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py
+              "${plugin_so}" ${examples_dir}/dic_stereo.pvsm ${examples_dir}/data
+              ${CMAKE_CURRENT_BINARY_DIR}/state-test)
+    set_tests_properties(dicraster-paraview-state PROPERTIES
+      TIMEOUT 300 LABELS "vtk;plugin" RESOURCE_LOCK xvfb)
+    # 4. The GUI client: the script applies the filter, saves a screenshot and checks its pixels;
+    #    SystemExit from the script ends the client with the script's status. TIMEOUT in case a
+    #    dialog ever blocks the client.
+    if (DICRASTER_PARAVIEW)
+      add_test(NAME dicraster-paraview-gui
+        COMMAND ${with_env} ${xvfb} ${DICRASTER_PARAVIEW} --dr
+                --script=${testing_dir}/gui_screenshot.py)
+      set_tests_properties(dicraster-paraview-gui PROPERTIES
+        TIMEOUT 180 LABELS "vtk;plugin;gui" RESOURCE_LOCK xvfb
+        ENVIRONMENT "DICRASTER_GUI_PLUGIN=${plugin_so};DICRASTER_GUI_DATA=${examples_dir}/data;DICRASTER_GUI_OUT=${CMAKE_CURRENT_BINARY_DIR};DICRASTER_GUI_COPY=${PROJECT_BINARY_DIR}/gui_screenshot.png")
+    endif ()
+  endif ()
 endif ()

@@ -14,6 +14,8 @@
 // returns the raw sinc(x) sinc(x/3).
 #include <dicraster/texture.hpp>
 
+#include "simd/texture_cubic_batch.hpp"
+
 #include "texture_kernels.hpp"
 
 #include <algorithm>
@@ -349,6 +351,29 @@ TextureSampler::TextureSampler(const Texture& texture, TextureKernel kernel,
         table_.resize(kTableSize + 1, 0.0);
         for (int k = 0; k < kTableSize; ++k)
             table_[k] = kernelWeight(kernel_, k * static_cast<double>(r) / (kTableSize - 1));
+    }
+    if (evaluation_ == KernelEvaluation::Direct && texture.channels() == 1) {
+        if (kernel_ == TextureKernel::CatmullRom) cubic_b_ = 0.0, cubic_c_ = 0.5;
+        if (kernel_ == TextureKernel::MitchellNetravali) cubic_b_ = cubic_c_ = 1.0 / 3.0;
+        if (kernel_ == TextureKernel::CubicBSpline) cubic_b_ = 1.0, cubic_c_ = 0.0;
+    }
+}
+
+void TextureSampler::sampleBatch(const double* s, const double* t, std::size_t n, double* out) const {
+    const int channels = texture_->channels();
+    if (cubic_b_ < 0.0) {
+        for (std::size_t k = 0; k < n; ++k) sample(s[k], t[k], out + k * channels);
+        return;
+    }
+    const detail::CubicBatchTexture batch = detail::cubicBatchTexture(
+        texture_->texels().data(), texture_->width(), texture_->height(), cubic_b_, cubic_c_);
+    constexpr std::size_t kChunk = 256;
+    std::uint8_t handled[kChunk];
+    for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+        const std::size_t m = std::min(kChunk, n - k0);
+        detail::sampleCubicBatch(batch, s + k0, t + k0, m, out + k0, handled);
+        for (std::size_t k = 0; k < m; ++k)
+            if (!handled[k]) sample(s[k0 + k], t[k0 + k], out + k0 + k);
     }
 }
 

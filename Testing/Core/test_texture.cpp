@@ -467,3 +467,32 @@ TEST(Texture, FromPixelsKeepsIntegerUnits) {
 }
 
 }  // namespace
+
+// The batched sampler (SIMD for grey BC-cubics away from the border) against sample() itself,
+// over the whole texture including the border bands and outside [0, 1].
+TEST(TextureBatch, AgreesWithSampleForEveryKernel) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> grey(0.0, 255.0), coord(-0.05, 1.05);
+    for (int channels : {1, 3}) {
+        std::vector<double> texels(37 * 23 * channels);
+        for (auto& v : texels) v = grey(rng);
+        const dicraster::Texture tex(37, 23, channels, texels);
+        for (auto kernel : {dicraster::TextureKernel::Nearest, dicraster::TextureKernel::Linear,
+                            dicraster::TextureKernel::CatmullRom, dicraster::TextureKernel::MitchellNetravali,
+                            dicraster::TextureKernel::CubicBSpline, dicraster::TextureKernel::Lanczos3,
+                            dicraster::TextureKernel::QuinticBSpline}) {
+            for (auto ev : {dicraster::KernelEvaluation::Direct, dicraster::KernelEvaluation::LookupLerp}) {
+                const dicraster::TextureSampler sampler(tex, kernel, ev);
+                std::vector<double> s(1000), t(1000), batch(1000 * channels), one(channels);
+                for (std::size_t k = 0; k < s.size(); ++k) s[k] = coord(rng), t[k] = coord(rng);
+                sampler.sampleBatch(s.data(), t.data(), s.size(), batch.data());
+                for (std::size_t k = 0; k < s.size(); ++k) {
+                    sampler.sample(s[k], t[k], one.data());
+                    for (int c = 0; c < channels; ++c)
+                        ASSERT_NEAR(batch[k * channels + c], one[c], 1e-12 * 255.0)
+                            << "kernel " << static_cast<int>(kernel) << " at " << s[k] << ", " << t[k];
+                }
+            }
+        }
+    }
+}

@@ -79,6 +79,10 @@ public:
 
     // Writes texture.channels() values for texture coordinate (s, t).
     void sample(double s, double t, double* out) const;
+    // sample() for n coordinates, out[k * channels + c]. Grey BC-cubic kernels (Catmull-Rom,
+    // Mitchell-Netravali, cubic B-spline) evaluated directly take a SIMD path away from the
+    // border; the result agrees with sample() to rounding.
+    void sampleBatch(const double* s, const double* t, std::size_t n, double* out) const;
 
     const Texture& texture() const { return *texture_; }
     TextureKernel kernel() const { return kernel_; }
@@ -88,6 +92,7 @@ private:
     TextureKernel kernel_;
     KernelEvaluation evaluation_;
     std::vector<double> table_;  // kernelWeight sampled over [0, radius], for the lookup forms
+    double cubic_b_ = -1.0, cubic_c_ = 0.0;  // B, C of a BC-cubic with a SIMD batch path; B < 0: none
 };
 
 }  // namespace dicraster

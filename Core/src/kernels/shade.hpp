@@ -27,6 +27,40 @@ Vec3 surfaceNormalTowardsCamera(const PreparedElement<T>& el, double xi, double 
     return normal.dot(p) > 0.0 ? Vec3(-normal) : normal;
 }
 
+// Textures are sampled in a batch per element, so that the sampler can use its SIMD path.
+template <ElementType T>
+void shadeTexture(const PreparedMesh& mesh, std::size_t element_index, const Overlap& o, std::int32_t k,
+                  int channels, TileScratch& s) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    const double* attr = mesh.attributes.data() + element_index * n * mesh.stride;
+    s.shade_u.clear(), s.shade_v.clear(), s.shade_sample.clear();
+    for (int j = o.y0; j < o.y1; ++j) {
+        for (int i = o.x0; i < o.x1; ++i) {
+            const std::size_t t = s.index(i, j);
+            if (s.winner[t] != k) continue;
+            double N[n];
+            ElementTraits<T>::shape(s.xi[t], s.eta[t], N);
+            double u = 0.0, v = 0.0;
+            for (int q = 0; q < n; ++q) u += N[q] * attr[2 * q], v += N[q] * attr[2 * q + 1];
+            s.shade_u.push_back(u);
+            s.shade_v.push_back(v);
+            s.shade_sample.push_back(t);
+        }
+    }
+    const std::size_t count = s.shade_sample.size();
+    if (count == 0) return;
+    if (channels == 1) {
+        // Grey: write straight into a gathered buffer, then scatter.
+        s.shade_v.resize(2 * count);  // second half: the sampled values
+        double* values = s.shade_v.data() + count;
+        mesh.sampler->sampleBatch(s.shade_u.data(), s.shade_v.data(), count, values);
+        for (std::size_t q = 0; q < count; ++q) s.value[s.shade_sample[q]] = values[q];
+        return;
+    }
+    for (std::size_t q = 0; q < count; ++q)
+        mesh.sampler->sample(s.shade_u[q], s.shade_v[q], s.value.data() + s.shade_sample[q] * channels);
+}
+
 template <ElementType T, ShaderKind Kind>
 void shadeSamples(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t element_index,
                   const Overlap& o, std::int32_t k, int channels, TileScratch& s) {
@@ -72,7 +106,7 @@ void shade(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t e
         case ShaderKind::Nodal:
             return shadeSamples<T, ShaderKind::Nodal>(mesh, el, element_index, o, k, channels, s);
         case ShaderKind::Texture:
-            return shadeSamples<T, ShaderKind::Texture>(mesh, el, element_index, o, k, channels, s);
+            return shadeTexture<T>(mesh, element_index, o, k, channels, s);
         case ShaderKind::AnalyticParent:
             return shadeSamples<T, ShaderKind::AnalyticParent>(mesh, el, element_index, o, k, channels, s);
         case ShaderKind::AnalyticTexture:

@@ -21,6 +21,9 @@ struct TileScratch {
     std::vector<double> xi, eta;        // its parent coordinate (tri3: perspective-correct)
     std::vector<double> value;          // shaded sub-samples, `channels` per sample
     NewtonBatch batch;                  // the Newton path's compacted candidates
+    // The texture shader's batch: texture coordinates of one element's winning sub-samples.
+    std::vector<double> shade_u, shade_v;
+    std::vector<std::size_t> shade_sample;
     TileCounters counters;
 
     std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * samples.nx + i; }
