@@ -5,6 +5,7 @@ The VTK classes of the DICRaster::Filters module, wrapped for Python:
     vtkDICCamera         a calibrated camera (OpenCV conventions, see README.md)
     vtkDICRasterFilter   surface mesh -> one image per camera (vtkMultiBlockDataSet)
     vtkDICSpeckleSource  a procedural speckle texture
+    vtkDICCameraImages   the filter with GUI-style rig properties (ParaView's "DIC Camera Images")
 
 and the Python helpers built on them:
 
@@ -23,7 +24,7 @@ a build tree, or after `make install`).
 """
 
 # The extension module imports the VTK modules it depends on (vtkmodules.vtkCommonCore, ...).
-from .DICRasterFilters import vtkDICCamera, vtkDICRasterFilter, vtkDICSpeckleSource
+from .DICRasterFilters import vtkDICCamera, vtkDICCameraImages, vtkDICRasterFilter, vtkDICSpeckleSource
 
 from .images import image_to_numpy, to_grey_levels
 from .readers import read_mesh, planar_texture_coordinates
@@ -32,6 +33,7 @@ from .render import render_sequence
 
 __all__ = [
     "vtkDICCamera",
+    "vtkDICCameraImages",
     "vtkDICRasterFilter",
     "vtkDICSpeckleSource",
     "image_to_numpy",
