@@ -39,14 +39,13 @@ Mesh cubeSphere(ElementType type, int n, double radius, const std::shared_ptr<Te
 }  // namespace
 
 int benchmarkAblation(const Options& o) {
-    const int W = 1600, H = 1000;
-    const double f = 50e-3 / 5.3e-6;
+    const int W = kSensorWidth, H = kSensorHeight;
+    const double f = kFocalPx;
     const double radius = 1.0;
     // Distance at which the sphere's silhouette spans the sensor's height with a small margin.
     const double half_angle = std::atan((H / 2.0 - 10.0) / f);
     const double distance = radius / std::sin(half_angle);
-    const Camera cam(W, H, Intrinsics{f, f, (W - 1) / 2.0, (H - 1) / 2.0, 0.0},
-                     Camera::lookAt(Vec3(0.3, -0.2, -distance), Vec3::Zero(), Vec3(0, -1, 0)));
+    const Camera cam = paperCamera(Camera::lookAt(Vec3(0.3, -0.2, -distance), Vec3::Zero(), Vec3(0, -1, 0)));
     const auto tex = speckle(1024, 3);
     std::printf("\nBenchmark 3: hull/SIMD ablation, ~2000-element sphere filling %dx%d, Catmull-Rom LUT-lerp, SS=1, "
                 "%d thread(s), %d runs\n", W, H, o.threads, o.runs);
@@ -59,8 +58,7 @@ int benchmarkAblation(const Options& o) {
         Image reference;
         for (bool hull : {true, false})
             for (bool simd : {false, true}) {
-                RenderOptions opt;
-                opt.threads = o.threads;
+                RenderOptions opt = benchOptions(o);
                 opt.simd = simd;
                 opt.adaptive_hull = hull;
                 const Renderer renderer(cam, opt);

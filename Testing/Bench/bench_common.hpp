@@ -38,6 +38,22 @@ struct Options {
     bool wants(ElementType t) const { return element.empty() || element == elementName(t); }
 };
 
+// The paper's common set-up for Benchmarks 1-3 (sec. 5.1): 1600 x 1000 sensor, 5.3 um pixels,
+// 50 mm lens, principal point at the centre.
+constexpr int kSensorWidth = 1600, kSensorHeight = 1000;
+constexpr double kFocalPx = 50e-3 / 5.3e-6;
+inline Camera paperCamera(const Pose& pose = {}) {
+    return Camera(kSensorWidth, kSensorHeight,
+                  Intrinsics{kFocalPx, kFocalPx, (kSensorWidth - 1) / 2.0, (kSensorHeight - 1) / 2.0, 0.0}, pose);
+}
+
+inline RenderOptions benchOptions(const Options& o) {
+    RenderOptions opt;
+    opt.threads = o.threads;
+    opt.simd = o.simd;
+    return opt;
+}
+
 constexpr ElementType kAllElements[] = {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4,
                                         ElementType::Quad8, ElementType::Quad9};
 

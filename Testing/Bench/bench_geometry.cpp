@@ -9,13 +9,10 @@
 namespace dicraster::bench {
 
 int benchmarkGeometry(const Options& o) {
-    const int W = 1600, H = 1000;
-    const double f = 50e-3 / 5.3e-6;
-    const Camera cam(W, H, Intrinsics{f, f, (W - 1) / 2.0, (H - 1) / 2.0, 0.0}, Pose{});
-    RenderOptions opt;
-    opt.threads = o.threads;
-    opt.simd = o.simd;
-    const Renderer renderer(cam, opt);
+    const int W = kSensorWidth, H = kSensorHeight;
+    const double f = kFocalPx;
+    const Camera cam = paperCamera();
+    const Renderer renderer(cam, benchOptions(o));
     // Slightly larger than the sensor's footprint at z = 1 (x right, y down: clockwise in (x, y)
     // seen from the camera, so the normals face it).
     const double hx = (W / 2.0 + 2.0) / f, hy = (H / 2.0 + 2.0) / f;

@@ -71,13 +71,9 @@ Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::sh
 }  // namespace
 
 int benchmarkRaster(const Options& o) {
-    const int W = 1600, H = 1000;
-    const double f = 50e-3 / 5.3e-6;
-    const Camera cam(W, H, Intrinsics{f, f, (W - 1) / 2.0, (H - 1) / 2.0, 0.0}, Pose{});
-    RenderOptions opt;
-    opt.threads = o.threads;
-    opt.simd = o.simd;
-    const Renderer renderer(cam, opt);
+    const int W = kSensorWidth, H = kSensorHeight;
+    const Camera cam = paperCamera();
+    const Renderer renderer(cam, benchOptions(o));
     const auto tex = speckle(1024, 1);
     const double D = 1.0;
 
