@@ -7,7 +7,9 @@
 
 #include <hwy/targets.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <atomic>
@@ -67,12 +69,20 @@ const Camera& Renderer::camera() const { return impl_->camera; }
 const RenderOptions& Renderer::options() const { return impl_->options; }
 
 RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress) const {
-    using clock = std::chrono::steady_clock;
     validate(scene);
+    RenderResult result;
+    tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
+    arena.execute([&] { result = renderValidated(*impl_, scene, frame, progress); });
+    return result;
+}
+
+// The render of one frame for a validated scene, inside the caller's task arena: Renderer::render
+// gives it one of its own, renderFrames runs many of these concurrently in one.
+RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int frame, const ProgressCallback& progress) {
+    using clock = std::chrono::steady_clock;
     if (frame < 0 || frame >= scene.frameCount())
         throw InputError("frame " + std::to_string(frame) + " is out of range (the scene has " +
                          std::to_string(scene.frameCount()) + " frames)");
-    const Impl& im = *impl_;
     const RenderOptions& opt = im.options;
     RenderResult result;
     RenderReport& report = result.report;
@@ -118,9 +128,9 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
     std::atomic<int> done{0};
     const auto caller = std::this_thread::get_id();
 
-    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-        tbb::parallel_for(0, tiles, [&](int t) {
+    // Tiles in dynamic grains of one: tile costs vary by orders of magnitude across an image.
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
+        for (int t = range.begin(); t != range.end(); ++t) {
             if (cancelled.load(std::memory_order_relaxed)) return;
             if (is_active[t])
                 detail::rasterTile(ctx, t, scratch.local(), image);
@@ -130,7 +140,7 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
             if (progress && std::this_thread::get_id() == caller &&
                 !progress(static_cast<double>(finished) / tiles))
                 cancelled.store(true);
-        });
+        }
     });
     if (cancelled.load()) throw Cancelled();
     for (const auto& s : scratch) {
@@ -144,13 +154,42 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
 }
 
 void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
-                  const FrameSink& sink) {
+                  const FrameSink& sink, int jobs_in_flight) {
     validate(scene);
     std::vector<Renderer> renderers;
     renderers.reserve(cameras.size());
     for (const Camera& c : cameras) renderers.emplace_back(c, options);
-    for (int f = 0; f < scene.frameCount(); ++f)
-        for (std::size_t c = 0; c < renderers.size(); ++c) sink(f, static_cast<int>(c), renderers[c].render(scene, f));
+    const int count = scene.frameCount() * static_cast<int>(renderers.size());
+    if (count == 0) return;
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    const int live = jobs_in_flight > 0 ? jobs_in_flight : 2 * arena.max_concurrency();
+    arena.execute([&] {
+        int next = 0;
+        // Three stages: issue frame-camera jobs in order; render them concurrently (each render's
+        // tiles share the same workers); hand them to the sink serially and in order. The token
+        // limit bounds how many images exist at once, so memory stays flat over any sequence.
+        tbb::parallel_pipeline(
+            static_cast<std::size_t>(live),
+            tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                        [&](tbb::flow_control& fc) {
+                                            if (next == count) {
+                                                fc.stop();
+                                                return 0;
+                                            }
+                                            return next++;
+                                        }) &
+                tbb::make_filter<int, std::pair<int, RenderResult>>(
+                    tbb::filter_mode::parallel,
+                    [&](int job) {
+                        const int cams = static_cast<int>(renderers.size());
+                        return std::pair{job, renderValidated(*renderers[job % cams].impl_, scene, job / cams, {})};
+                    }) &
+                tbb::make_filter<std::pair<int, RenderResult>, void>(
+                    tbb::filter_mode::serial_in_order, [&](std::pair<int, RenderResult> done) {
+                        const int cams = static_cast<int>(renderers.size());
+                        sink(done.first / cams, done.first % cams, std::move(done.second));
+                    }));
+    });
 }
 
 std::vector<std::string> simdTargets() {

@@ -337,3 +337,33 @@ TEST_P(EveryElement, SimdAgreesWithTheScalarReference) {
     EXPECT_GT(covered, 3000);
     EXPECT_EQ(simd.report.samples_tested, scalar.report.samples_tested);
 }
+
+// The job space renders frames and cameras concurrently but delivers them in order, with the
+// same bits as one Renderer::render per job, whatever the number of jobs in flight.
+TEST(Render, JobSpaceMatchesSingleRenders) {
+    Mesh mesh = gridMesh(ElementType::Tri6, 3, 2, -3, 3, -2, 2, tiltedPlane);
+    mesh.displacements.assign(4, std::vector<double>(mesh.points.size(), 0.0));
+    for (int f = 0; f < 4; ++f)
+        for (std::size_t i = 0; i < mesh.points.size(); i += 3) mesh.displacements[f][i] = 0.1 * f;
+    AnalyticShader s;
+    s.function = AnalyticFunction::Linear;
+    s.parameters = {0.1, 0.5, 0.3, 0, 0, 0};
+    mesh.shader = s;
+    const Scene scene{{mesh}};
+    const std::vector<Camera> cameras{frontCamera(64, 48, 60.0), frontCamera(50, 40, 45.0, Distortion::brownConrady(0.05, 0, 0, 0))};
+    RenderOptions o = testOptions();
+    o.threads = 2;
+    for (int in_flight : {1, 3, 0}) {
+        int expected_job = 0;
+        renderFrames(scene, cameras, o, [&](int f, int c, RenderResult&& r) {
+            ASSERT_EQ(f * 2 + c, expected_job++);
+            const Image single = Renderer(cameras[c], o).render(scene, f).image;
+            ASSERT_EQ(single.values.size(), r.image.values.size());
+            EXPECT_EQ(std::memcmp(single.values.data(), r.image.values.data(), single.values.size() * sizeof(double)), 0);
+        }, in_flight);
+        EXPECT_EQ(expected_job, 8);
+    }
+    EXPECT_THROW(renderFrames(scene, cameras, o, [](int f, int, RenderResult&&) {
+        if (f == 2) throw std::runtime_error("disk full");
+    }), std::runtime_error);
+}

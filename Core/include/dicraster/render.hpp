@@ -78,6 +78,8 @@ struct RenderResult {
 // throws Cancelled.
 using ProgressCallback = std::function<bool(double)>;
 
+using FrameSink = std::function<void(int frame, int camera, RenderResult&& result)>;
+
 class Cancelled : public std::runtime_error {
 public:
     Cancelled() : std::runtime_error("render cancelled") {}
@@ -99,17 +101,23 @@ public:
     const Camera& camera() const;
     const RenderOptions& options() const;
 
-private:
     struct Impl;
+
+private:
+    friend void renderFrames(const Scene&, const std::vector<Camera>&, const RenderOptions&, const FrameSink&, int);
+    friend RenderResult renderValidated(const Impl&, const Scene&, int, const ProgressCallback&);
     std::unique_ptr<Impl> impl_;
 };
 
-// Every frame of the scene through every camera, frame-major (frame 0 for all cameras, then frame
-// 1, ...): sink(frame, camera, result) receives each image as soon as it is done. Throws like
-// Renderer::render; an exception from the sink stops the sequence.
-using FrameSink = std::function<void(int frame, int camera, RenderResult&& result)>;
+// Every frame of the scene through every camera: the frame-camera job space. Jobs render
+// concurrently (each also splitting its tiles over the same options.threads workers) while
+// sink(frame, camera, result) receives the images one at a time, frame-major and in order (frame 0
+// for every camera, then frame 1, ...), overlapped with the rendering of later jobs — the place to
+// save them. At most `jobs_in_flight` images exist at once (0: twice the worker count), so memory
+// stays flat however long the sequence. Images are bit-identical to Renderer::render's. Throws
+// like Renderer::render; an exception from the sink stops the sequence.
 void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
-                  const FrameSink& sink);
+                  const FrameSink& sink, int jobs_in_flight = 0);
 
 // The SIMD instruction sets this machine supports, best first, as Highway names them.
 std::vector<std::string> simdTargets();
