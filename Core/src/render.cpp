@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 namespace dicraster {
 namespace {
@@ -156,6 +157,16 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
 void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
                   const FrameSink& sink, int jobs_in_flight) {
     validate(scene);
+    if (options.memory_budget > 0) {
+        const MemoryEstimate m = estimateMemory(scene, cameras, options, false, jobs_in_flight);
+        if (m.total > options.memory_budget)
+            throw InputError("the sequence needs about " + std::to_string(m.total >> 20) +
+                             " MiB even when streamed (geometry " + std::to_string(m.geometry >> 20) +
+                             " MiB, images in flight " + std::to_string(m.frames >> 20) + " MiB, " +
+                             std::to_string(m.threads) + " workers x " + std::to_string(m.per_thread >> 20) +
+                             " MiB), over the memory budget of " + std::to_string(options.memory_budget >> 20) +
+                             " MiB; fewer jobs in flight, fewer threads or smaller tiles reduce it");
+    }
     std::vector<Renderer> renderers;
     renderers.reserve(cameras.size());
     for (const Camera& c : cameras) renderers.emplace_back(c, options);
@@ -190,6 +201,63 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
                         sink(done.first / cams, done.first % cams, std::move(done.second));
                     }));
     });
+}
+
+MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
+                              bool in_memory, int jobs_in_flight) {
+    MemoryEstimate m;
+    m.threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                                    : static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
+    const std::size_t live = jobs_in_flight > 0 ? static_cast<std::size_t>(jobs_in_flight) : 2 * m.threads;
+    const std::size_t channels = static_cast<std::size_t>(scene.channels());
+    // M_geom: the caller's arrays, then per live job the camera-space nodes, prepared elements
+    // (the largest record, quad9's, bounds them all) with gathered attributes, and the bins
+    // (about four tile overlaps per element).
+    std::size_t arrays = 0, per_job = 0;
+    for (const Mesh& mesh : scene.meshes) {
+        arrays += mesh.points.size() * sizeof(double) + mesh.connectivity.size() * sizeof(std::int64_t);
+        for (const auto& d : mesh.displacements) arrays += d.size() * sizeof(double);
+        const std::size_t stride = std::visit(
+            [](const auto& sh) -> std::size_t {
+                using S = std::decay_t<decltype(sh)>;
+                if constexpr (std::is_same_v<S, NodalShader>) return sh.channels;
+                else if constexpr (std::is_same_v<S, TextureShader>) return 2;
+                else return sh.domain == AnalyticDomain::Texture ? 2 : 0;
+            },
+            mesh.shader);
+        arrays += static_cast<std::size_t>(mesh.nodeCount()) * stride * sizeof(double);
+        if (const auto* tex = std::get_if<TextureShader>(&mesh.shader); tex && tex->texture)
+            arrays += tex->texture->texels().size() * sizeof(double);
+        const auto elements = static_cast<std::size_t>(mesh.elementCount());
+        per_job += static_cast<std::size_t>(mesh.nodeCount()) * 3 * sizeof(double) +
+                   elements * (sizeof(detail::PreparedElement<ElementType::Quad9>) +
+                               static_cast<std::size_t>(nodeCount(mesh.type)) * stride * sizeof(double) +
+                               4 * sizeof(detail::Overlap));
+    }
+    m.geometry = arrays + live * per_job;
+    // M_frames: one image is its values plus, with truth arrays, depth, ids and parent coordinates.
+    std::size_t image_bytes = 0;
+    int tile_pixels = options.tile_size > 0 ? options.tile_size : automaticTileSize(std::max(1, options.subsampling));
+    for (const Camera& c : cameras) {
+        const std::size_t pixels = static_cast<std::size_t>(c.width()) * c.height();
+        image_bytes = std::max(image_bytes, pixels * (channels * sizeof(double) +
+                                                      (options.truth ? 2 * sizeof(double) + sizeof(double) +
+                                                                           sizeof(std::int64_t) + sizeof(std::int32_t)
+                                                                     : 0)));
+    }
+    const std::size_t jobs = static_cast<std::size_t>(scene.frameCount()) * cameras.size();
+    m.frames = image_bytes * (in_memory ? jobs : std::min(jobs, live));
+    // M_thread: the tile-local buffers of sensor.hpp / kernels/tile_scratch.hpp per sub-sample.
+    const std::size_t samples = static_cast<std::size_t>(tile_pixels) * tile_pixels *
+                                static_cast<std::size_t>(options.subsampling) * options.subsampling;
+    const std::size_t per_sample = 4 * sizeof(double) + 1                 // q, x_n, valid
+                                   + 3 * sizeof(double) + sizeof(std::int32_t)  // depth, xi, eta, winner
+                                   + channels * sizeof(double)                  // shaded values
+                                   + 6 * sizeof(double) + sizeof(std::size_t)   // Newton batch
+                                   + 2 * sizeof(double) + sizeof(std::size_t);  // texture batch
+    m.per_thread = samples * per_sample;
+    m.total = m.geometry + m.frames + m.threads * m.per_thread;
+    return m;
 }
 
 std::vector<std::string> simdTargets() {

@@ -367,3 +367,31 @@ TEST(Render, JobSpaceMatchesSingleRenders) {
         if (f == 2) throw std::runtime_error("disk full");
     }), std::runtime_error);
 }
+
+// Eq. 37's terms: in-memory output grows with the sequence, streamed output does not; a budget
+// below the streamed estimate is refused with a message naming the budget.
+TEST(Render, MemoryEstimateFollowsEquation37) {
+    Mesh mesh = gridMesh(ElementType::Quad8, 4, 4, -1, 1, -1, 1, [](double x, double y) { return Vec3(x, y, 5.0); });
+    mesh.displacements.assign(10, std::vector<double>(mesh.points.size(), 0.0));
+    const Scene scene{{mesh}};
+    const std::vector<Camera> cameras{frontCamera(200, 100, 100.0), frontCamera(200, 100, 100.0)};
+    RenderOptions o;
+    o.threads = 2;
+    const auto memory = estimateMemory(scene, cameras, o, true);
+    const auto streamed = estimateMemory(scene, cameras, o, false, 3);
+    EXPECT_EQ(memory.frames, 10u * 2u * 200u * 100u * sizeof(double));
+    EXPECT_EQ(streamed.frames, 3u * 200u * 100u * sizeof(double));
+    EXPECT_GT(memory.geometry, 10u * mesh.points.size() * sizeof(double));
+    EXPECT_EQ(memory.total, memory.geometry + memory.frames + 2 * memory.per_thread);
+    o.memory_budget = streamed.total - 1;
+    try {
+        renderFrames(scene, cameras, o, [](int, int, RenderResult&&) {}, 3);
+        FAIL() << "over-budget sequence rendered";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("memory budget"), std::string::npos) << e.what();
+    }
+    o.memory_budget = streamed.total;
+    int images = 0;
+    renderFrames(scene, cameras, o, [&](int, int, RenderResult&&) { ++images; }, 3);
+    EXPECT_EQ(images, 20);
+}

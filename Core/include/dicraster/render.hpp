@@ -23,6 +23,9 @@ struct RenderOptions {
     bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
     bool truth = false;             // fill Image::depth, mesh_id, element_id, parent
     bool simd = true;               // false: the scalar reference kernels (ablation, tests)
+    // renderFrames refuses (InputError) a sequence whose estimated memory (estimateMemory,
+    // streaming) exceeds this many bytes; 0 = no limit.
+    std::size_t memory_budget = 0;
     // Newton (eq. 27): iterate until the residual is below 1e-11 px or the step below
     // step_tolerance (parent units), and accept a root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
     // pixels^2 per parent unit^2 is above det_tolerance, and it lies inside the parent domain
@@ -118,6 +121,17 @@ private:
 // like Renderer::render; an exception from the sink stops the sequence.
 void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
                   const FrameSink& sink, int jobs_in_flight = 0);
+
+// Eq. 37: M_total ~ M_geom + M_frames + W M_thread, in bytes, for rendering every frame of
+// `scene` through `cameras` with W = options.threads workers (0: this machine's cores).
+// M_geom holds the scene's arrays plus, per job in flight, the prepared elements and tile bins;
+// M_frames is every image of the sequence when `in_memory`, else the jobs in flight of
+// renderFrames (0: its default); M_thread is one worker's tile-local buffers.
+struct MemoryEstimate {
+    std::size_t geometry = 0, frames = 0, per_thread = 0, threads = 0, total = 0;
+};
+MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
+                              bool in_memory, int jobs_in_flight = 0);
 
 // The SIMD instruction sets this machine supports, best first, as Highway names them.
 std::vector<std::string> simdTargets();
