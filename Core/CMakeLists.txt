@@ -18,8 +18,11 @@ add_library(DICRasterCore
   src/binning.cpp
   src/raster.cpp
   src/render.cpp
+  src/calibration_target.cpp
+  src/sensor_model.cpp
   src/simd/newton_batch.cpp
   src/simd/texture_cubic_batch.cpp
+  src/simd/tri3_cover.cpp
 )
 add_library(DICRaster::Core ALIAS DICRasterCore)
 target_include_directories(DICRasterCore PUBLIC

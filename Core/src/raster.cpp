@@ -16,8 +16,8 @@ void resetScratch(TileScratch& s, int channels, double background) {
     const std::size_t count = s.samples.valid.size();
     s.depth.assign(count, kInf);
     s.winner.assign(count, -1);
-    s.xi.assign(count, 0.0);
-    s.eta.assign(count, 0.0);
+    s.xi.resize(count);   // read only where a winner wrote them
+    s.eta.resize(count);
     s.value.assign(count * channels, background);
     s.batch.reserve(count);
 }
@@ -46,7 +46,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 const auto& el = elements[o.element];
                 if constexpr (T == ElementType::Tri3)
-                    coverTri3(el, o, local, s);
+                    coverTri3(el, o, local, ctx.simd, s);
                 else
                     coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
             },

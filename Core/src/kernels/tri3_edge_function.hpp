@@ -4,6 +4,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "../simd/tri3_cover.hpp"
 
 namespace dicraster::detail {
 
@@ -12,7 +13,7 @@ namespace dicraster::detail {
 constexpr double kBarycentricTolerance = 1e-12;
 
 inline void coverTri3(const PreparedElement<ElementType::Tri3>& el, const Overlap& o, std::int32_t k,
-                      TileScratch& s) {
+                      bool simd, TileScratch& s) {
     const double* x = el.qx;
     const double* y = el.qy;
     // lambda_i(q) = a_i qx + b_i qy + c_i from E_jk, (i, j, k) cyclic.
@@ -26,6 +27,16 @@ inline void coverTri3(const PreparedElement<ElementType::Tri3>& el, const Overla
         a[i] = ea / at_i, b[i] = eb / at_i, c[i] = ec / at_i;
     }
     const double iw0 = 1.0 / el.clip.W[0], iw1 = 1.0 / el.clip.W[1], iw2 = 1.0 / el.clip.W[2];
+    if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
+        const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
+                          kBarycentricTolerance};
+        for (int j = o.y0; j < o.y1; ++j) {
+            const std::size_t t = s.index(o.x0, j);
+            coverTri3Row(row, s.samples.qx.data() + t, s.samples.qy.data() + t, static_cast<std::size_t>(o.x1 - o.x0), k,
+                         s.depth.data() + t, s.xi.data() + t, s.eta.data() + t, s.winner.data() + t);
+        }
+        return;
+    }
     for (int j = o.y0; j < o.y1; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
