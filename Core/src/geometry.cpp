@@ -156,6 +156,25 @@ bool affineSeed(PreparedElement<T>& el, double centre_x, double centre_y) {
     return true;
 }
 
+// Sec. "model only what a scene needs": is the quadratic element its corners' linear element?
+template <ElementType T>
+bool linearGeometry(const PreparedElement<T>& el) {
+    if constexpr (!Traits<T>::kQuadratic) {
+        return false;
+    } else {
+        constexpr int corners = Traits<T>::kCorners;
+        auto node = [&](int i) { return Vec3(el.clip.X[i], el.clip.Y[i], el.clip.W[i]); };
+        double size = 0.0;
+        for (int i = 0; i < corners; ++i) size = std::max(size, (node(i) - node((i + 1) % corners)).norm());
+        const double tol = 1e-12 * std::max(size, node(0).norm());
+        for (int e = 0; e < corners; ++e)
+            if ((node(corners + e) - 0.5 * (node(e) + node((e + 1) % corners))).norm() > tol) return false;
+        if constexpr (T == ElementType::Quad9)
+            if ((node(8) - 0.25 * (node(0) + node(1) + node(2) + node(3))).norm() > tol) return false;
+        return true;
+    }
+}
+
 template <ElementType T>
 void prepareMesh(const Mesh& mesh, int frame, const Camera& camera,
                  const RenderOptions& options, RenderReport& report, PreparedMesh& out) {
@@ -299,6 +318,7 @@ void prepareMesh(const Mesh& mesh, int frame, const Camera& camera,
                 el.hull.use_fan = false;
             }
         }
+        el.reduced = linearGeometry(el);
         elements.push_back(el);
         if (out.stride > 0)
             for (int i = 0; i < n; ++i)

@@ -53,6 +53,10 @@ struct PreparedElement {
     // eta ~ seed[3] qx + seed[4] qy + seed[5]: the Newton start point (exact for an affine image).
     double seed[6] = {0, 0, 0, 0, 0, 0};
     std::int64_t element = 0;     // index in the input mesh
+    // A quadratic element whose midside (and centre) nodes sit where the linear element of its
+    // corners puts them, to 1e-12 of its size: its geometry is exactly that linear element's
+    // (tri3 for tri6, bilinear quad4 for quad8/quad9), so the cheaper kernel covers it exactly.
+    bool reduced = false;
 };
 
 template <ElementType T>

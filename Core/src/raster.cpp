@@ -45,10 +45,16 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
         std::visit(
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 const auto& el = elements[o.element];
-                if constexpr (T == ElementType::Tri3)
+                if constexpr (T == ElementType::Tri3) {
                     coverTri3(el, o, local, ctx.simd, s);
-                else
+                } else if constexpr (T == ElementType::Tri6) {
+                    if (el.reduced)
+                        coverTri3(el, o, local, ctx.simd, s);
+                    else
+                        coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                } else {
                     coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                }
             },
             ctx.scene.meshes[o.mesh].elements);
     }

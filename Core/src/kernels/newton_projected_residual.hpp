@@ -57,9 +57,11 @@ inline void affineStart(const PreparedElement<T>& el, double qx, double qy, doub
 // pass into a batch, Newton solves the batch (SIMD across points, or the scalar reference), and
 // the converged points go through the domain and depth tests. The rare point whose Newton does not
 // converge from the affine seed is retried serially from the centroid and the fallback seeds.
-template <ElementType T>
-void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
-                 const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s) {
+// G is the element whose shape functions describe the geometry: T itself, or quad4 for a reduced
+// quad8/quad9 (same parent domain, same parent coordinates, fewer nodes).
+template <ElementType T, ElementType G>
+void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, const Overlap& o, std::int32_t k,
+                     const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s) {
     constexpr auto seeds = fallbackSeeds<T>();
     constexpr double cxi = ElementTraits<T>::kCentroid[0], ceta = ElementTraits<T>::kCentroid[1];
     bool use_fan = el.hull.use_fan;
@@ -89,17 +91,17 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
     }
     s.counters.samples_tested += static_cast<std::int64_t>(batch.count);
     if (simd)
-        solveNewtonBatch<T>(el.clip, settings, batch);
+        solveNewtonBatch<G>(clip, settings, batch);
     else
-        solveNewtonBatchScalar<T>(el.clip, settings, batch);
+        solveNewtonBatchScalar<G>(clip, settings, batch);
     for (std::size_t q = 0; q < batch.count; ++q) {
         const std::size_t t = batch.sample[q];
         double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
         if (batch.converged[q] < 0.0) continue;  // escaped: heading for a root off the element
         if (batch.converged[q] == 0.0) {
-            InverseMapResult r = solveProjectedResidual<T>(el.clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
+            InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
             for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)
-                r = solveProjectedResidual<T>(el.clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
+                r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
             if (!r.converged) {
                 ++s.counters.newton_failures;
                 continue;
@@ -113,6 +115,21 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k,
         s.xi[t] = xi;
         s.eta[t] = eta;
     }
+}
+
+template <ElementType T>
+void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, const NewtonSettings& settings,
+                 double domain_tolerance, bool simd, TileScratch& s) {
+    if constexpr (T == ElementType::Quad8 || T == ElementType::Quad9) {
+        if (el.reduced) {
+            ClipNodes<ElementType::Quad4> corners;
+            for (int i = 0; i < 4; ++i)
+                corners.X[i] = el.clip.X[i], corners.Y[i] = el.clip.Y[i], corners.W[i] = el.clip.W[i];
+            coverNewtonWith<T, ElementType::Quad4>(el, corners, o, k, settings, domain_tolerance, simd, s);
+            return;
+        }
+    }
+    coverNewtonWith<T, T>(el, el.clip, o, k, settings, domain_tolerance, simd, s);
 }
 
 }  // namespace dicraster::detail

@@ -12,8 +12,11 @@ namespace dicraster::detail {
 // shared edges watertight (the depth test then keeps the first element in scene order).
 constexpr double kBarycentricTolerance = 1e-12;
 
-inline void coverTri3(const PreparedElement<ElementType::Tri3>& el, const Overlap& o, std::int32_t k,
-                      bool simd, TileScratch& s) {
+// Also used for a tri6 whose midside nodes are its edge midpoints (PreparedElement::reduced): its
+// geometry is exactly the tri3 of its corners, whose barycentrics are its parent coordinates.
+template <ElementType T>
+inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd, TileScratch& s) {
+    static_assert(ElementTraits<T>::kTriangle);
     const double* x = el.qx;
     const double* y = el.qy;
     // lambda_i(q) = a_i qx + b_i qy + c_i from E_jk, (i, j, k) cyclic.
