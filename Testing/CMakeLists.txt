@@ -4,4 +4,5 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 add_subdirectory(Core)
 add_subdirectory(Verify)
+add_subdirectory(Calibration)
 add_subdirectory(Bench)

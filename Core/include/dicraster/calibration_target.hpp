@@ -81,7 +81,8 @@ std::vector<Vec3> posedPoints(const CalibrationTarget& target, const RigidTransf
 RigidTransform targetPose(const CalibrationTarget& target, double tilt_deg, double tilt_direction_deg,
                           double spin_deg, const Vec3& centre);
 
-// `count` varied poses for calibration (deterministic): pose 0 frontal at the origin, then tilts of
+// `count` varied poses for calibration (deterministic): pose 0 facing the rig at the origin, spun by
+// 8 degrees (no edge parallel to the pixel grid), then tilts of
 // max_tilt_deg and 0.6 max_tilt_deg alternating, in directions spread by the golden angle, spins of
 // ±10 degrees, grid centres within ±max_offset_mm in x and y and ±max_depth_mm along z.
 std::vector<RigidTransform> calibrationPoses(const CalibrationTarget& target, int count,
