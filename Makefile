@@ -16,7 +16,7 @@ BUILD_TYPE ?= RelWithDebInfo
 JOBS       ?= 2
 PREFIX     ?= /usr/local
 
-.PHONY: all deps configure build test demo install clean
+.PHONY: all deps configure build test demo install clean bench
 
 all: build
 
@@ -33,10 +33,71 @@ test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
 demo: build
-	$(BUILD_DIR)/bin/dicraster-demo --output $(BUILD_DIR)/demo
+	. $(BUILD_DIR)/env.sh && /usr/bin/python3 Examples/PlateWithHole/demo.py --output $(BUILD_DIR)/demo --subsets 32
+
+# `make bench`: build, then dicraster-bench (Testing/Bench/README.md): Benchmarks 1-4, the roofline
+# and, when a venv with riley-raster exists at $(BUILD_DIR)/riley-venv, the comparison with it
+# (/usr/bin/python3 -m venv build/riley-venv && build/riley-venv/bin/pip install riley-raster).
+# Benchmark 4 renders 16 frames here (the paper's 64: BENCH_ARGS="... --frames 64"). About 6 minutes
+# on the 2-core CI machine.
+BENCH_ARGS ?= --frames 16 --dic-runs 3 --compare-riley --riley-venv $(BUILD_DIR)/riley-venv \
+              --out $(BUILD_DIR)/bench-out --json $(BUILD_DIR)/bench.json
+
+bench: build
+	$(BUILD_DIR)/bin/dicraster-bench $(BENCH_ARGS)
 
 install: build
 	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 clean:
 	rm -rf $(BUILD_DIR)
+
+# ---- Sanitizer and fuzzing builds (issue 7; Testing/Fuzz/README.md has what they found and how
+# long they take). Not part of `make test`: each is its own build directory.
+#   make sanitize   ASan + UBSan (GCC) in build-asan: every C++ test, then the Python/ParaView
+#                   tests with libasan preloaded into their interpreters
+#   make tsan       ThreadSanitizer (GCC) in build-tsan, Core only: the C++ tests (the renders
+#                   run their tiles on TBB threads)
+#   make fuzz       libFuzzer (clang) in build-fuzz: each harness for FUZZ_SECONDS, corpus kept
+#                   in build-fuzz/corpus, crashes in build-fuzz/artifacts
+.PHONY: sanitize tsan fuzz
+
+ASAN_DIR      ?= build-asan
+TSAN_DIR      ?= build-tsan
+FUZZ_DIR      ?= build-fuzz
+FUZZ_SECONDS  ?= 60
+FUZZ_HARNESSES = scene_render camera_inverse
+# The tests that run a Python interpreter (python3, pvpython, pvbatch, paraview): uninstrumented
+# executables, so the ASan runtime has to be preloaded into them.
+PY_TESTS       = pytest|python|pvpython|pvbatch|paraview
+SAN_UBSAN      = UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+sanitize: deps
+	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DDICRASTER_SANITIZE=address,undefined
+	cmake --build $(ASAN_DIR) -j $(JOBS)
+	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1 \
+	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) -E '$(PY_TESTS)'
+	# Python, VTK and ParaView keep their module-level allocations until exit by design, hence no
+	# leak check here; everything else (heap, stack, use-after-free, UB) is checked in our code.
+	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=$$(gcc -print-file-name=libasan.so) \
+	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) -R '$(PY_TESTS)'
+
+tsan: deps
+	cmake -S . -B $(TSAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DDICRASTER_WITH_VTK=OFF \
+	  -DDICRASTER_SANITIZE=thread
+	cmake --build $(TSAN_DIR) -j $(JOBS)
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
+	  ctest --test-dir $(TSAN_DIR) --output-on-failure -j$(JOBS) -LE fuzz-replay
+
+fuzz: deps
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DDICRASTER_WITH_VTK=OFF -DDICRASTER_BUILD_TESTING=OFF -DDICRASTER_FUZZ=ON
+	cmake --build $(FUZZ_DIR) -j $(JOBS)
+	# Open findings are skipped (DICRASTER_FUZZ_SKIP_OPEN) so that a run reports new ones.
+	status=0; for h in $(FUZZ_HARNESSES); do \
+	  mkdir -p $(FUZZ_DIR)/corpus/$$h $(FUZZ_DIR)/artifacts/$$h; \
+	  DICRASTER_FUZZ_SKIP_OPEN=1 $(FUZZ_DIR)/bin/dicraster-fuzz-$$h -max_total_time=$(FUZZ_SECONDS) \
+	    -timeout=10 -rss_limit_mb=2048 -max_len=1024 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts/$$h/ $(FUZZ_DIR)/corpus/$$h Testing/Fuzz/corpus/$$h \
+	    $$(test -d Testing/Fuzz/regressions/$$h && echo Testing/Fuzz/regressions/$$h) || status=1; \
+	done; exit $$status

@@ -1,5 +1,7 @@
 # Examples: dicraster-demo uses the Core API only (no VTK); dicraster-pipeline is a VTK pipeline.
-#   dicraster-demo  stereo pair of a quad8 plate under uniform stretch -> build/demo/*.png
+#   dicraster-demo  stereo pair of a quad8 plate under uniform stretch -> <dir>/*.png (a Core API
+#                   example; `make demo` runs PlateWithHole/demo.py, a Python script needing no
+#                   build step of its own, through the package and the filter)
 # OpenCV is used here only to write the images (imgcodecs).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 

@@ -8,8 +8,10 @@ set(dicraster_python_files
   dicraster/__init__.py
   dicraster/__main__.py
   dicraster/cli.py
+  dicraster/groundtruth.py
   dicraster/images.py
   dicraster/progress.py
+  dicraster/platehole.py
   dicraster/readers.py
   dicraster/render.py
   dicraster/rig.py

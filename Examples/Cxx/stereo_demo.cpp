@@ -13,8 +13,10 @@
 //   render    2 x 2 sub-samples per pixel, back faces not culled.
 // Output: <dir>/frame_XXXX_cam0.png and _cam1.png, 8-bit (clamped, rounded).
 //
-// Usage: dicraster-demo [--output DIR]    (default DIR: ./dicraster-demo; `make demo` uses
-//                                          build/demo)
+// Usage: dicraster-demo [--output DIR]    (default DIR: ./dicraster-demo)
+//
+// `make demo` renders the plate with a hole instead (Examples/PlateWithHole/demo.py); this
+// program stays as the example of driving Core directly, without VTK.
 
 #include <dicraster/camera.hpp>
 #include <dicraster/mesh.hpp>

@@ -33,7 +33,8 @@
  * (w, h, 1), spacing 1, origin 0, point data "intensity" (double, one component per shader channel). VTK's
  * image convention: point (i, j) is pixel column i of sensor row h - 1 - j, so ParaView shows the
  * image upright and vtkPNGWriter/vtkTIFFWriter write files that open upright elsewhere. With
- * OutputTruthArrays on, per pixel, from the sub-sample at the pixel centre:
+ * OutputTruthArrays on, per pixel, from its sub-sample floor(S/2) on each axis: the pixel centre
+ * for odd S, half a sub-sample pitch right of and below it for even S (1/4 px at S = 2):
  * - "depth": camera z of the visible point (world units), NaN on background (NaN rather than
  *   +inf, so that ParaView's colour range stays finite);
  * - "element_id" (vtkIdType): the id of the input cell seen, -1 on background (for a volume cell,
