@@ -76,6 +76,19 @@ int benchmarkAblation(const Options& o) {
                 for (std::size_t p = 0; p < reference.values.size(); ++p)
                     diff = std::max(diff, std::fabs(reference.values[p] - last.image.values[p]));
                 const Stats t = medianMad(total), g = medianMad(geometry), r = medianMad(raster);
+                const std::string elem(elementName(type));
+                const std::string config = std::string(hull ? "adaptive hull" : "padded BB") + ", " + (simd ? "SIMD" : "scalar");
+                Row row{.benchmark = "3", .element = elem, .shader = "Catmull-Rom LUT-lerp", .config = config,
+                        .timed = "raster", .median = r.median, .mad = r.mad, .mpx = W * H / r.median / 1e6,
+                        .mpx_mad = W * H * r.mad / (r.median * r.median) / 1e6,
+                        .error_name = "max |I - adaptive-hull scalar|", .error = diff};
+                row.extra = {{"end_to_end_median_s", t.median}, {"end_to_end_mad_s", t.mad},
+                             {"geometry_median_s", g.median}, {"geometry_mad_s", g.mad},
+                             {"elements", static_cast<double>(scene.meshes[0].elementCount())}, {"threads", o.threads}};
+                record(std::move(row));
+                // riley's production path is adaptive hull + SIMD: compare against ours there.
+                if (o.compare_riley && hull && simd)
+                    exportForRiley(o, "B3_" + elem + "_crlutlerp", "3", scene.meshes[0], cam, last.image, t, r);
                 std::printf("%-6s %6lld %-13s %-7s %8.2f +- %5.2f %8.2f +- %5.2f %8.2f +- %5.2f %7.2f +- %4.2f %10.2e\n",
                             std::string(elementName(type)).c_str(),
                             static_cast<long long>(scene.meshes[0].elementCount()), hull ? "adaptive hull" : "padded BB",

@@ -10,6 +10,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dicraster::bench {
@@ -36,7 +37,40 @@ struct Options {
     int threads = 1;
     std::string element;  // empty: all element types
     bool wants(ElementType t) const { return element.empty() || element == elementName(t); }
+    // Benchmark 4
+    int frames = 64;
+    int dic_runs = 3;                    // repeats per (mode, threads): each is a whole sequence
+    std::vector<int> threads_list{1, 2};
+    std::string format = "bmp";          // bmp or png (cv::imwrite)
+    std::string out_dir = "dicraster-bench-out";
+    bool keep_images = false;
+    // --compare-riley: scenes go to out_dir/riley, the script runs in the venv's python
+    bool compare_riley = false;
+    std::string riley_venv = "build/riley-venv";
+    std::string riley_script;            // default: the source tree's riley/riley_bench.py
+    int riley_runs = 0;                  // 0: same as runs
 };
+
+// One measured row, for --json (bench_report.cpp). median/mad in seconds of the timed quantity
+// named by `timed` (end-to-end, raster, geometry); mpx is the throughput the table prints.
+struct Row {
+    std::string benchmark, element, shader, config, timed = "end-to-end";
+    double median = 0, mad = 0, mpx = 0, mpx_mad = 0;
+    std::string error_name;
+    double error = 0;
+    std::vector<std::pair<std::string, double>> extra;  // further columns (raster_ms, MNodes/s, ...)
+};
+void record(Row row);
+const std::vector<Row>& recorded();
+std::string cpuModel();
+int coreCount();
+bool writeJson(const std::string& path, const std::string& command);
+
+// --compare-riley (bench_riley.cpp): each benchmark exports the scene it timed, with our image
+// and our end-to-end median, as files the Python side reads; runRileyComparison() runs it last.
+void exportForRiley(const Options& o, const std::string& case_name, const std::string& benchmark, const Mesh& mesh,
+                    const Camera& camera, const Image& ours, const Stats& ours_total, const Stats& ours_raster);
+int runRileyComparison(const Options& o);
 
 // The paper's common set-up for Benchmarks 1-3 (sec. 5.1): 1600 x 1000 sensor, 5.3 um pixels,
 // 50 mm lens, principal point at the centre.
@@ -57,7 +91,8 @@ inline RenderOptions benchOptions(const Options& o) {
 constexpr ElementType kAllElements[] = {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4,
                                         ElementType::Quad8, ElementType::Quad9};
 
-// A speckle texture: random smooth dots (0-255 grey levels), fixed seed.
+// A speckle texture: random smooth dots (0-255 grey levels), fixed seed. Texels are rounded to
+// integers so that the identical texture can be handed to riley-raster as 8-bit storage.
 inline std::shared_ptr<Texture> speckle(int n, unsigned seed) {
     std::vector<double> t(static_cast<std::size_t>(n) * n, 40.0);
     std::mt19937 rng(seed);
@@ -73,6 +108,7 @@ inline std::shared_ptr<Texture> speckle(int n, unsigned seed) {
                 v = std::max(v, 40.0 + 180.0 * w);
             }
     }
+    for (double& v : t) v = std::round(v);
     return std::make_shared<Texture>(n, n, 1, std::move(t));
 }
 

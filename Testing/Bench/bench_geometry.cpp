@@ -42,6 +42,14 @@ int benchmarkGeometry(const Options& o) {
         for (double v : last.image.values) uncovered += std::fabs(v - 1.0) > 1e-9;
         const Stats t = medianMad(total), g = medianMad(geometry);
         const double nodes = static_cast<double>(mesh.nodeCount()), elems = static_cast<double>(mesh.elementCount());
+        Row row{.benchmark = "2", .element = std::string(elementName(type)), .shader = "nodal (constant)",
+                .config = o.simd ? "SIMD" : "scalar", .timed = "geometry", .median = g.median, .mad = g.mad,
+                .mpx = W * H / t.median / 1e6, .mpx_mad = W * H * t.mad / (t.median * t.median) / 1e6,
+                .error_name = "uncovered fraction", .error = static_cast<double>(uncovered) / (W * H)};
+        row.extra = {{"end_to_end_median_s", t.median}, {"end_to_end_mad_s", t.mad}, {"nodes", nodes},
+                     {"elements", elems}, {"mnodes_per_s", nodes / g.median / 1e6},
+                     {"melem_per_s", elems / g.median / 1e6}, {"threads", o.threads}};
+        record(std::move(row));
         std::printf("%-6s %8.0f %8.0f %8.2f +- %5.2f %8.2f +- %5.2f %7.2f +- %4.2f %7.2f +- %4.2f %10.2e\n",
                     std::string(elementName(type)).c_str(), nodes, elems, t.median * 1e3, t.mad * 1e3,
                     g.median * 1e3, g.mad * 1e3, nodes / g.median / 1e6, nodes * g.mad / (g.median * g.median) / 1e6,

@@ -13,9 +13,14 @@ namespace {
 const char* shaderName(int s) {
     return s == 0 ? "nodal interp." : s == 1 ? "Catmull-Rom direct" : "Catmull-Rom LUT-lerp";
 }
+const char* shaderKey(int s) { return s == 0 ? "nodal" : s == 1 ? "crdirect" : "crlutlerp"; }
 
 // Full-sensor element(s) in the plane z = D facing the camera. Corners sit just beyond the sensor.
-Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::shared_ptr<Texture>& tex, int shader) {
+// Midside nodes at `midside` of each edge (0.5: the midpoint). Off the midpoint the element is the
+// same straight, flat shape but no longer its linear element, so the quadratic Newton path runs;
+// quadratic shape functions still reproduce the linear nodal field and uv exactly.
+Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::shared_ptr<Texture>& tex, int shader,
+                    double midside = 0.5) {
     const auto& K = cam.intrinsics();
     auto world = [&](double u, double v) {
         return Vec3((u - K.cx) / K.fx * D, (v - K.cy) / K.fy * D, D);
@@ -23,7 +28,7 @@ Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::sh
     const double u0 = -1.0, u1 = cam.width(), v0 = -1.0, v1 = cam.height();
     // Corners ordered so that the element faces the camera (clockwise in the image).
     const Vec3 c[4] = {world(u0, v1), world(u1, v1), world(u1, v0), world(u0, v0)};
-    auto mid = [](const Vec3& a, const Vec3& b) { return Vec3(0.5 * (a + b)); };
+    auto mid = [&](const Vec3& a, const Vec3& b) { return Vec3((1 - midside) * a + midside * b); };
     Mesh m;
     m.type = type;
     std::vector<Vec3> pts;
@@ -45,7 +50,7 @@ Mesh fullSensorMesh(ElementType type, const Camera& cam, double D, const std::sh
             pts = {c[0], c[1], c[2], c[3], mid(c[0], c[1]), mid(c[1], c[2]), mid(c[2], c[3]), mid(c[3], c[0])};
             m.connectivity = {0, 1, 2, 3, 4, 5, 6, 7};
             if (type == ElementType::Quad9) {
-                pts.push_back(mid(c[0], c[2]));
+                pts.push_back(Vec3(0.5 * (c[0] + c[2])));
                 m.connectivity.push_back(8);
             }
             break;
@@ -83,37 +88,54 @@ int benchmarkRaster(const Options& o) {
                 "raster [MPx/s]", "max err");
     for (ElementType type : kAllElements) {
         if (!o.wants(type)) continue;
-        for (int shader = 0; shader < 3; ++shader) {
-            const Scene scene{{fullSensorMesh(type, cam, D, tex, shader)}};
-            std::vector<double> total, raster;
-            RenderResult last;
-            for (int r = 0; r < o.runs; ++r) {
-                const auto t0 = std::chrono::steady_clock::now();
-                last = renderer.render(scene);
-                total.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-                raster.push_back(last.report.raster_seconds);
-            }
-            // Error against the analytic image: the nodal field is 100 + 3 x + 2 y of the point
-            // the pixel centre's ray hits on z = D; textures are compared on coverage only.
-            double err = 0.0;
-            const auto& K = cam.intrinsics();
-            for (int v = 0; v < H; ++v)
-                for (int u = 0; u < W; ++u) {
-                    const double value = last.image.at(v, u);
-                    if (shader == 0) {
-                        const double x = (u - K.cx) / K.fx * D, y = (v - K.cy) / K.fy * D;
-                        err = std::max(err, std::fabs(value - (100.0 + 3.0 * x + 2.0 * y)));
-                    } else if (value == 0.0) {
-                        err = std::max(err, 1.0);  // an uncovered pixel
-                    }
+        const bool quadratic = type == ElementType::Tri6 || type == ElementType::Quad8 || type == ElementType::Quad9;
+        for (const double midside : {0.5, 0.45}) {
+            if (midside != 0.5 && !quadratic) continue;
+            for (int shader = 0; shader < 3; ++shader) {
+                const Scene scene{{fullSensorMesh(type, cam, D, tex, shader, midside)}};
+                std::vector<double> total, raster;
+                RenderResult last;
+                for (int r = 0; r < o.runs; ++r) {
+                    const auto t0 = std::chrono::steady_clock::now();
+                    last = renderer.render(scene);
+                    total.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                    raster.push_back(last.report.raster_seconds);
                 }
-            const Stats t = medianMad(total), r = medianMad(raster);
-            const double mpx = W * H / 1e6;
-            std::printf("%-6s %-22s %8.2f +- %5.2f %8.2f +- %5.2f %10.2f +- %5.2f %12.2e\n",
-                        std::string(elementName(type)).c_str(), shaderName(shader), t.median * 1e3, t.mad * 1e3,
-                        r.median * 1e3, r.mad * 1e3, mpx / r.median, mpx * r.mad / (r.median * r.median), err);
+                // Error against the analytic image: the nodal field is 100 + 3 x + 2 y of the point
+                // the pixel centre's ray hits on z = D; textures are compared on coverage only.
+                double err = 0.0;
+                const auto& K = cam.intrinsics();
+                for (int v = 0; v < H; ++v)
+                    for (int u = 0; u < W; ++u) {
+                        const double value = last.image.at(v, u);
+                        if (shader == 0) {
+                            const double x = (u - K.cx) / K.fx * D, y = (v - K.cy) / K.fy * D;
+                            err = std::max(err, std::fabs(value - (100.0 + 3.0 * x + 2.0 * y)));
+                        } else if (value == 0.0) {
+                            err = std::max(err, 1.0);  // an uncovered pixel
+                        }
+                    }
+                const Stats t = medianMad(total), r = medianMad(raster);
+                const double mpx = W * H / 1e6;
+                const std::string elem = std::string(elementName(type)) + (midside != 0.5 ? "~" : "");
+                Row row{.benchmark = "1", .element = elem, .shader = shaderName(shader),
+                        .config = std::string(o.simd ? "SIMD" : "scalar") + (midside != 0.5 ? ", midside nodes at 0.45" : ""),
+                        .timed = "raster", .median = r.median, .mad = r.mad, .mpx = mpx / r.median,
+                        .mpx_mad = mpx * r.mad / (r.median * r.median),
+                        .error_name = shader == 0 ? "max |I - analytic|" : "uncovered pixel (1 = yes)", .error = err};
+                row.extra = {{"end_to_end_median_s", t.median}, {"end_to_end_mad_s", t.mad},
+                             {"end_to_end_mpx_per_s", mpx / t.median}, {"threads", o.threads}};
+                record(std::move(row));
+                if (o.compare_riley)
+                    exportForRiley(o, "B1_" + std::string(elementName(type)) + (midside != 0.5 ? "p45" : "") + "_" + shaderKey(shader), "1", scene.meshes[0], cam, last.image, t, r);
+                std::printf("%-6s %-22s %8.2f +- %5.2f %8.2f +- %5.2f %10.2f +- %5.2f %12.2e\n",
+                            elem.c_str(), shaderName(shader), t.median * 1e3, t.mad * 1e3,
+                            r.median * 1e3, r.mad * 1e3, mpx / r.median, mpx * r.mad / (r.median * r.median), err);
+            }
         }
     }
+    std::printf("~: midside nodes at 45 %% of each edge instead of the midpoint: the same straight, flat element, "
+                "but not its linear element, so the quadratic Newton path runs (the paper's case is the midpoint one).\n");
     return 0;
 }
 
