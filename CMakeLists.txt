@@ -35,3 +35,4 @@ endif()
 
 # build/env.sh: use the build tree from /usr/bin/python3, pvpython, pvbatch and paraview.
 include(cmake/DICRasterEnv.cmake)
+include(cmake/Sanitizers.cmake)  # DICRASTER_SANITIZE, DICRASTER_FUZZ, Testing/Fuzz

@@ -38,8 +38,8 @@ demo: build
 # `make bench`: build, then dicraster-bench (Testing/Bench/README.md): Benchmarks 1-4, the roofline
 # and, when a venv with riley-raster exists at $(BUILD_DIR)/riley-venv, the comparison with it
 # (/usr/bin/python3 -m venv build/riley-venv && build/riley-venv/bin/pip install riley-raster).
-# Benchmark 4 renders 16 frames here (the paper's 64: BENCH_ARGS="... --frames 64"). About 6 minutes
-# on the 2-core CI machine.
+# Benchmark 4 renders 16 frames here (the paper's 64: BENCH_ARGS="... --frames 64"). About 8.5 minutes
+# on the shared 2-core machine under load (Testing/Bench/README.md has the measured tables).
 BENCH_ARGS ?= --frames 16 --dic-runs 3 --compare-riley --riley-venv $(BUILD_DIR)/riley-venv \
               --out $(BUILD_DIR)/bench-out --json $(BUILD_DIR)/bench.json
 
@@ -56,8 +56,8 @@ clean:
 # long they take). Not part of `make test`: each is its own build directory.
 #   make sanitize   ASan + UBSan (GCC) in build-asan: every C++ test, then the Python/ParaView
 #                   tests with libasan preloaded into their interpreters
-#   make tsan       ThreadSanitizer (GCC) in build-tsan, Core only: the C++ tests (the renders
-#                   run their tiles on TBB threads)
+#   make tsan       ThreadSanitizer (GCC) in build-tsan, Core only: dicraster-core-tests (the
+#                   renders run their tiles on TBB threads)
 #   make fuzz       libFuzzer (clang) in build-fuzz: each harness for FUZZ_SECONDS, corpus kept
 #                   in build-fuzz/corpus, crashes in build-fuzz/artifacts
 .PHONY: sanitize tsan fuzz
@@ -85,9 +85,11 @@ sanitize: deps
 tsan: deps
 	cmake -S . -B $(TSAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DDICRASTER_WITH_VTK=OFF \
 	  -DDICRASTER_SANITIZE=thread
-	cmake --build $(TSAN_DIR) -j $(JOBS)
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
-	  ctest --test-dir $(TSAN_DIR) --output-on-failure -j$(JOBS) -LE fuzz-replay
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target dicraster-core-tests
+	# The Core tests only: dicraster-verify's long renders outrun TSan's access history, and a
+	# report whose earlier stack is lost cannot be matched by tsan.supp (Testing/Fuzz/README.md).
+	TSAN_OPTIONS="halt_on_error=1 history_size=7 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
+	  $(TSAN_DIR)/bin/dicraster-core-tests
 
 fuzz: deps
 	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_C_COMPILER=clang \

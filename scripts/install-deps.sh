@@ -34,6 +34,9 @@ PACKAGES=(
   python3-tqdm python3-pil
   # headless GUI tests
   xvfb xauth
+  # `make fuzz`: clang with libFuzzer and its sanitizer runtimes (libclang-rt-14-dev is only
+  # recommended by libclang-common-14-dev, and --no-install-recommends would skip it)
+  clang libclang-rt-14-dev
 )
 
 log() { printf '[install-deps] %s\n' "$*"; }

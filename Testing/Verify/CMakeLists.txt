@@ -2,9 +2,15 @@
 add_executable(dicraster-verify
   dicraster_verify.cpp
   references.cpp
+  hard_cases.cpp
+  hard_reference.cpp
+  hard_views.cpp
+  hard_scale.cpp
 )
 target_link_libraries(dicraster-verify PRIVATE DICRaster::Core ${OpenCV_LIBS})
 target_include_directories(dicraster-verify PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(dicraster-verify PRIVATE -Wall -Wextra)
 add_test(NAME dicraster-verify COMMAND dicraster-verify)
+# Issue 5's hard-case suite (dicraster-verify --hard [--quick]) is not in make test yet: its quick
+# subset still has failing rows (strong-distortion folds, exact depth ties) and runs for minutes.
 install(TARGETS dicraster-verify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,6 +10,7 @@
 // Usage: dicraster-verify [--case V1|V2|V3|V4|camera]... [--strict-area] [--raw] [--perturb PX]
 //   default: all cases. Exit 1 if any row fails. --perturb shifts Core's principal point by PX pixels
 //   to demonstrate that the checks detect a sub-pixel error (V2-V4 and camera must then fail).
+#include "hard_cases.hpp"
 #include "references.hpp"
 
 #include <dicraster/camera.hpp>
@@ -750,8 +751,13 @@ void caseCamera() {
 
 int main(int argc, char** argv) {
     std::vector<std::string> cases;
+    bool hard = false, quick = false;  // --hard [--quick]: issue 5's hard-case suite (hard_cases.hpp)
     for (int i = 1; i < argc; ++i) {
-        if (std::strcmp(argv[i], "--case") == 0 && i + 1 < argc) {
+        if (std::strcmp(argv[i], "--hard") == 0) {
+            hard = true;
+        } else if (std::strcmp(argv[i], "--quick") == 0) {
+            quick = true;
+        } else if (std::strcmp(argv[i], "--case") == 0 && i + 1 < argc) {
             cases.push_back(argv[++i]);
         } else if (std::strncmp(argv[i], "--case=", 7) == 0) {
             cases.push_back(argv[i] + 7);
@@ -762,14 +768,16 @@ int main(int argc, char** argv) {
         } else if (std::strcmp(argv[i], "--perturb") == 0 && i + 1 < argc) {
             g_perturb_px = std::atof(argv[++i]);
         } else {
-            std::fprintf(stderr, "usage: %s [--case V1|V2|V3|V4|camera]... [--strict-area] [--raw] [--perturb PX]\n"
+            std::fprintf(stderr, "usage: %s [--case V1|V2|V3|V4|camera]... [--strict-area] [--raw] [--perturb PX] | --hard [--quick]\n"
                          "  --raw          print errors below 1e-12 as numbers\n"
                          "  --strict-area  V2: apply the literal 3e-3 %% area bound everywhere\n"
-                         "  --perturb PX   self-test: shift Core's principal point by PX pixels (must fail)\n",
+                         "  --perturb PX   self-test: shift Core's principal point by PX pixels (must fail)\n"
+                         "  --hard [--quick]  the hard-case suite (issue 5); --quick: the make-test subset\n",
                          argv[0]);
             return 2;
         }
     }
+    if (hard) return verify::hard::runHardCases(quick) > 0 ? 1 : 0;
     if (cases.empty()) cases = {"V1", "V2", "V3", "V4", "camera"};
     const auto t0 = std::chrono::steady_clock::now();
     if (g_perturb_px != 0.0)
