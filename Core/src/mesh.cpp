@@ -67,7 +67,8 @@ Vec3 surfacePoint(const Mesh& mesh, std::int64_t element, double xi, double eta,
     if (element < 0 || element >= mesh.elementCount())
         throw InputError("element " + std::to_string(element) + " is out of range (the mesh has " +
                          std::to_string(mesh.elementCount()) + " elements)");
-    if (frame >= mesh.frameCount())
+    // A static mesh is shown unchanged in every frame of a scene, as the renderer does.
+    if (!mesh.displacements.empty() && frame >= mesh.frameCount())
         throw InputError("frame " + std::to_string(frame) + " is out of range (the mesh has " +
                          std::to_string(mesh.frameCount()) + " frames)");
     const double* disp = frame >= 0 && !mesh.displacements.empty() ? mesh.displacements[frame].data() : nullptr;

@@ -310,6 +310,10 @@ TEST(Render, TruthParentCoordinatesReprojectToThePixel) {
         }
     EXPECT_GT(checked, 250);
     EXPECT_THROW(surfacePoint(mesh, 6, 0, 0, 0), InputError);
+    // A static mesh is the same in every frame of a scene.
+    EXPECT_EQ(surfacePoint(mesh, 0, 0, 0, 5), surfacePoint(mesh, 0, 0, 0, -1));
+    mesh.displacements.assign(2, std::vector<double>(mesh.points.size(), 1.0));
+    EXPECT_THROW(surfacePoint(mesh, 0, 0, 0, 2), InputError);
 }
 
 // The SIMD Newton batch agrees with the scalar reference kernels (RenderOptions::simd = false).

@@ -109,7 +109,7 @@ void familyScale(bool quick, std::vector<Outcome>& out) {
         c.param = fmt("%.0f px", size) + fmt(", SS %.0f", c.S);
         c.cam = standardCamera(c.W, c.H, 9434.0);
         const double f = 0.3 * bulgeLimit(e, 1.0);
-        c.meshes = {parallelMesh(e, {pixelElement(e, f, size / 1.35, 0.3, {c.cam.cx + 0.37, c.cam.cy - 0.21})}, c.cam, Z0, c.area)};
+        c.meshes = {parallelMesh(e, {pixelElement(e, f, size / 1.1, 0.05, {c.cam.cx + 0.37, c.cam.cy - 0.21})}, c.cam, Z0, c.area)};
         c.min_det = minDetJ2D(e, bulgedElement(e, f), 200);
         c.splat = !big;  // the winding mask is the reference for 1.6e7 sub-samples
         c.quick = !big;

@@ -36,7 +36,7 @@ struct Scene {
 };
 
 // World position of parent point (xi, eta) of `element` at `frame` (eq. 19 on the deformed nodes);
-// frame < 0 gives the reference configuration. What a truth image needs to know where a pixel's
+// frame < 0 gives the reference configuration, as does any frame of a static mesh. What a truth image needs to know where a pixel's
 // material point was and is. Throws InputError for an element or frame index out of range.
 Vec3 surfacePoint(const Mesh& mesh, std::int64_t element, double xi, double eta, int frame);
 
