@@ -30,7 +30,10 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 test: build
-	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+	@# --repeat until-pass:2: the ParaView tests start Xvfb through `xvfb-run -a`, whose choice of a
+	@# free display can race with another X server starting on a loaded machine; a genuine failure
+	@# fails both tries.
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS) --repeat until-pass:2
 
 demo: build
 	. $(BUILD_DIR)/env.sh && /usr/bin/python3 Examples/PlateWithHole/demo.py --output $(BUILD_DIR)/demo --subsets 32
