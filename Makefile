@@ -82,7 +82,10 @@ sanitize: deps
 	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) -E '$(PY_TESTS)'
 	# Python, VTK and ParaView keep their module-level allocations until exit by design, hence no
 	# leak check here; everything else (heap, stack, use-after-free, UB) is checked in our code.
-	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=$$(gcc -print-file-name=libasan.so) \
+	# libstdc++ is preloaded too: python3 is a C program, and ASan's __cxa_throw interceptor must
+	# find the real one at start-up (else "CHECK failed ... real___cxa_throw" at the first throw).
+	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 \
+	  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" \
 	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) -R '$(PY_TESTS)'
 
 tsan: deps
