@@ -11,6 +11,7 @@
 //   default: all cases. Exit 1 if any row fails. --perturb shifts Core's principal point by PX pixels
 //   to demonstrate that the checks detect a sub-pixel error (V2-V4 and camera must then fail).
 #include "hard_cases.hpp"
+#include "core_bridge.hpp"
 #include "references.hpp"
 
 #include <dicraster/camera.hpp>
@@ -38,6 +39,7 @@ namespace {
 
 using namespace verify;
 using ref::Elem;
+using verify::toCore;
 using ref::P2;
 using ref::P3;
 using ref::Variant;
@@ -75,38 +77,8 @@ std::string fmtErr(double v) {
     return b;
 }
 
-dicraster::ElementType toCore(Elem e) {
-    switch (e) {
-        case Elem::Tri3: return dicraster::ElementType::Tri3;
-        case Elem::Tri6: return dicraster::ElementType::Tri6;
-        case Elem::Quad4: return dicraster::ElementType::Quad4;
-        case Elem::Quad8: return dicraster::ElementType::Quad8;
-        case Elem::Quad9: return dicraster::ElementType::Quad9;
-    }
-    return dicraster::ElementType::Tri3;
-}
-
-dicraster::Mat3 toMat3(const std::array<double, 9>& R) {
-    dicraster::Mat3 m;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) m(i, j) = R[3 * i + j];
-    return m;
-}
-
-// Core camera with the same parameters as the reference pinhole.
 dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicraster::Distortion d = {}) {
-    if (d.isIdentity() && (p.k1 != 0 || p.k2 != 0 || p.p1 != 0 || p.p2 != 0 || p.k3 != 0))
-        d = dicraster::Distortion::brownConrady(p.k1, p.k2, p.p1, p.p2, p.k3);
-    dicraster::Intrinsics in;
-    in.fx = p.fx;
-    in.fy = p.fy;
-    in.cx = p.cx + g_perturb_px;
-    in.cy = p.cy + g_perturb_px;
-    in.skew = p.skew;
-    dicraster::Pose pose;
-    pose.R = toMat3(p.R);
-    pose.t = dicraster::Vec3(p.t[0], p.t[1], p.t[2]);
-    return dicraster::Camera(w, h, in, pose, std::move(d));
+    return verify::coreCamera(w, h, p, std::move(d), g_perturb_px);
 }
 
 dicraster::Mesh coreMesh(const ref::RefMesh& m, double value, const char* name) {

@@ -1,6 +1,7 @@
 // dicraster-verify --hard: row evaluation against the independent references, the driver, and the
 // midside-node bulge sweeps with their admissibility limits. See hard_cases.hpp.
 #include "hard_cases.hpp"
+#include "core_bridge.hpp"
 
 #include <dicraster/camera.hpp>
 #include <dicraster/element.hpp>
@@ -20,6 +21,7 @@
 namespace verify::hard {
 
 using ref::Elem;
+using verify::toCore;
 using ref::P2;
 using ref::P3;
 
@@ -28,30 +30,10 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 std::vector<std::string> g_failures;  // every failing row with its numbers, repeated at the end
 
-dicraster::ElementType toCore(Elem e) {
-    switch (e) {
-        case Elem::Tri3: return dicraster::ElementType::Tri3;
-        case Elem::Tri6: return dicraster::ElementType::Tri6;
-        case Elem::Quad4: return dicraster::ElementType::Quad4;
-        case Elem::Quad8: return dicraster::ElementType::Quad8;
-        case Elem::Quad9: return dicraster::ElementType::Quad9;
-    }
-    return dicraster::ElementType::Tri3;
-}
-
+// Self-test: DICRASTER_HARD_PERTURB=PX shifts Core's principal point; rows must then fail.
 dicraster::Camera coreCamera(int W, int H, const ref::Pinhole& p) {
-    dicraster::Distortion d;
-    if (p.k1 != 0 || p.k2 != 0 || p.p1 != 0 || p.p2 != 0 || p.k3 != 0)
-        d = dicraster::Distortion::brownConrady(p.k1, p.k2, p.p1, p.p2, p.k3);
-    // Self-test: DICRASTER_HARD_PERTURB=PX shifts Core's principal point; rows must then fail.
     const char* perturb = std::getenv("DICRASTER_HARD_PERTURB");
-    const double dp = perturb ? std::atof(perturb) : 0.0;
-    dicraster::Intrinsics in{p.fx, p.fy, p.cx + dp, p.cy + dp, p.skew};
-    dicraster::Pose pose;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) pose.R(i, j) = p.R[3 * i + j];
-    pose.t = dicraster::Vec3(p.t[0], p.t[1], p.t[2]);
-    return dicraster::Camera(W, H, in, pose, std::move(d));
+    return verify::coreCamera(W, H, p, {}, perturb ? std::atof(perturb) : 0.0);
 }
 
 // Mesh m carries the constant (S^2 + 1)^m, so a pixel's value times S^2 encodes how many of its
