@@ -61,7 +61,9 @@ void shadeTexture(const PreparedMesh& mesh, std::size_t element_index, const Ove
         mesh.sampler->sample(s.shade_u[q], s.shade_v[q], s.value.data() + s.shade_sample[q] * channels);
 }
 
+// Nodal and analytic shading; textures go through shadeTexture.
 template <ElementType T, ShaderKind Kind>
+    requires(Kind != ShaderKind::Texture)
 void shadeSamples(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t element_index,
                   const Overlap& o, std::int32_t k, int channels, TileScratch& s) {
     constexpr int n = ElementTraits<T>::kNodes;
@@ -86,14 +88,10 @@ void shadeSamples(const PreparedMesh& mesh, const PreparedElement<T>& el, std::s
                 if constexpr (Kind != ShaderKind::AnalyticParent) {
                     for (int q = 0; q < n; ++q) u += N[q] * attr[2 * q], v += N[q] * attr[2 * q + 1];
                 }
-                if constexpr (Kind == ShaderKind::Texture) {
-                    mesh.sampler->sample(u, v, out);
-                } else {
-                    const Vec3 normal = lambertian ? surfaceNormalTowardsCamera(el, xi, eta) : Vec3(0, 0, -1);
-                    const double a = Kind == ShaderKind::AnalyticParent ? xi : u;
-                    const double b = Kind == ShaderKind::AnalyticParent ? eta : v;
-                    out[0] = evaluateAnalytic(*mesh.analytic, a, b, normal);
-                }
+                const Vec3 normal = lambertian ? surfaceNormalTowardsCamera(el, xi, eta) : Vec3(0, 0, -1);
+                const double a = Kind == ShaderKind::AnalyticParent ? xi : u;
+                const double b = Kind == ShaderKind::AnalyticParent ? eta : v;
+                out[0] = evaluateAnalytic(*mesh.analytic, a, b, normal);
             }
         }
     }
