@@ -21,6 +21,7 @@ add_library(DICRasterCore
   src/calibration_target.cpp
   src/sensor_model.cpp
   src/simd/newton_batch.cpp
+  src/simd/nodal_shade.cpp
   src/simd/texture_cubic_batch.cpp
   src/simd/tri3_cover.cpp
 )

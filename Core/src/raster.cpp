@@ -65,7 +65,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
         std::visit(
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 shade<T>(mesh, elements[o.element], static_cast<std::size_t>(o.element), o,
-                         static_cast<std::int32_t>(k - begin), channels, s);
+                         static_cast<std::int32_t>(k - begin), channels, ctx.simd, s);
             },
             mesh.elements);
     }

@@ -23,6 +23,39 @@ void TileGrid::pixels(int t, int& x0, int& y0, int& x1, int& y1) const {
     y1 = std::min(height, y0 + tile);
 }
 
+namespace {
+
+// No distortion: the sensor points are already in ideal raster space (no solve), a regular grid
+// whose rows repeat the first row's x; rows are copies, which this runs for every tile of every
+// frame. The values are those of the per-sample formulas below (eq. 15).
+void mapRegularTileSamples(const Intrinsics& K, int S, TileSamples& out) {
+    const auto nx = static_cast<std::size_t>(out.nx);
+    double* qx0 = out.qx.data();
+    double* xn0 = out.xn.data();
+    const double yn_first = (samplePosition(out.gy0, S) - K.cy) / K.fy;
+    for (std::size_t i = 0; i < nx; ++i) {
+        qx0[i] = samplePosition(out.gx0 + static_cast<int>(i), S);
+        xn0[i] = (qx0[i] - K.cx - K.skew * yn_first) / K.fx;
+    }
+    for (int j = 0; j < out.ny; ++j) {
+        const double y = samplePosition(out.gy0 + j, S);
+        const double yn_row = (y - K.cy) / K.fy;
+        const std::size_t row = static_cast<std::size_t>(j) * nx;
+        std::fill_n(out.qy.data() + row, nx, y);
+        std::fill_n(out.yn.data() + row, nx, yn_row);
+        if (j == 0) continue;
+        std::copy_n(qx0, nx, out.qx.data() + row);
+        if (K.skew == 0.0) {
+            std::copy_n(xn0, nx, out.xn.data() + row);
+        } else {
+            for (std::size_t i = 0; i < nx; ++i) out.xn[row + i] = (qx0[i] - K.cx - K.skew * yn_row) / K.fx;
+        }
+    }
+    std::fill(out.valid.begin(), out.valid.end(), std::uint8_t{1});
+}
+
+}  // namespace
+
 void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSamples& out) {
     int x0, y0, x1, y1;
     grid.pixels(tile, x0, y0, x1, y1);
@@ -38,20 +71,15 @@ void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSa
     const auto& K = camera.intrinsics();
     const bool distorted = camera.isDistorted();
     out.regular = !distorted;
+    if (!distorted) {
+        mapRegularTileSamples(K, S, out);
+        return;
+    }
     for (int j = 0; j < out.ny; ++j) {
         const double y = samplePosition(out.gy0 + j, S);
-        const double yn_row = (y - K.cy) / K.fy;  // eq. 15, as Camera::normalisedFromIdealPixel
         for (int i = 0; i < out.nx; ++i) {
             const std::size_t s = static_cast<std::size_t>(j) * out.nx + i;
             const double x = samplePosition(out.gx0 + i, S);
-            if (!distorted) {
-                // No distortion: the sensor point is already in ideal raster space (no solve).
-                out.qx[s] = x, out.qy[s] = y;
-                out.xn[s] = (x - K.cx - K.skew * yn_row) / K.fx;
-                out.yn[s] = yn_row;
-                out.valid[s] = 1;
-                continue;
-            }
             const InverseResult inv = camera.normalisedFromPixel(Vec2(x, y));
             out.valid[s] = inv.valid ? 1 : 0;
             out.invalid += inv.valid ? 0 : 1;

@@ -28,7 +28,10 @@ namespace {
 
 using namespace texture_detail;
 
-constexpr int kTableSize = 1024;
+// Kernel tables hold this many entries per texel of distance, a power of two so that the four taps
+// of a sample (distances |f + 1 - m|) sit at the same fraction of their table cells and the lerp of
+// all four is one lerp between two rows of the tap table (TextureSampler::tap_table_).
+constexpr int kTablePerTexel = 512;
 
 std::string sizeText(int w, int h) { return std::to_string(w) + " x " + std::to_string(h); }
 
@@ -170,7 +173,7 @@ template <int C, class Direct, bool Normalise>
 void sampleWithEvaluation(const Grid& g, double s, double t, double* out, KernelEvaluation ev,
                           const double* table) {
     constexpr int R = Direct::radius;
-    const double scale = (kTableSize - 1) / static_cast<double>(R);
+    constexpr double scale = kTablePerTexel;
     switch (ev) {
         case KernelEvaluation::Direct: sampleSeparable<Direct, C>(g, s, t, out); return;
         case KernelEvaluation::Lookup:
@@ -348,14 +351,21 @@ TextureSampler::TextureSampler(const Texture& texture, TextureKernel kernel,
                          kernelName(kernel));
     if (evaluation_ != KernelEvaluation::Direct && usesTable(kernel_)) {
         const int r = kernelRadius(kernel_);
-        table_.resize(kTableSize + 1, 0.0);
-        for (int k = 0; k < kTableSize; ++k)
-            table_[k] = kernelWeight(kernel_, k * static_cast<double>(r) / (kTableSize - 1));
+        table_.assign(static_cast<std::size_t>(r) * kTablePerTexel + 2, 0.0);  // + trailing guard entry
+        for (int k = 0; k <= r * kTablePerTexel; ++k)
+            table_[k] = kernelWeight(kernel_, k / static_cast<double>(kTablePerTexel));
     }
-    if (evaluation_ == KernelEvaluation::Direct && texture.channels() == 1) {
+    if (texture.channels() == 1) {
         if (kernel_ == TextureKernel::CatmullRom) cubic_b_ = 0.0, cubic_c_ = 0.5;
         if (kernel_ == TextureKernel::MitchellNetravali) cubic_b_ = cubic_c_ = 1.0 / 3.0;
         if (kernel_ == TextureKernel::CubicBSpline) cubic_b_ = 1.0, cubic_c_ = 0.0;
+    }
+    if (cubic_b_ >= 0.0 && evaluation_ != KernelEvaluation::Direct) {
+        // Row k: the table weights of taps -1, 0, 1, 2 (distances 1 + f, f, 1 - f, 2 - f) for a
+        // sample at fraction f = k / kTablePerTexel, read from table_ so both forms agree.
+        tap_table_.resize(4 * (kTablePerTexel + 1));
+        for (int k = 0; k <= kTablePerTexel; ++k)
+            for (int m = 0; m < 4; ++m) tap_table_[4 * k + m] = table_[std::abs(k + (1 - m) * kTablePerTexel)];
     }
 }
 
@@ -365,8 +375,13 @@ void TextureSampler::sampleBatch(const double* s, const double* t, std::size_t n
         for (std::size_t k = 0; k < n; ++k) sample(s[k], t[k], out + k * channels);
         return;
     }
-    const detail::CubicBatchTexture batch = detail::cubicBatchTexture(
-        texture_->texels().data(), texture_->width(), texture_->height(), cubic_b_, cubic_c_);
+    const double* texels = texture_->texels().data();
+    const int w = texture_->width(), h = texture_->height();
+    const detail::CubicBatchTexture batch =
+        evaluation_ == KernelEvaluation::Direct
+            ? detail::cubicBatchTexture(texels, w, h, cubic_b_, cubic_c_)
+            : detail::cubicBatchTableTexture(texels, w, h, evaluation_ == KernelEvaluation::LookupLerp,
+                                             tap_table_.data(), kTablePerTexel);
     constexpr std::size_t kChunk = 256;
     std::uint8_t handled[kChunk];
     for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {

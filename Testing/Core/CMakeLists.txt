@@ -3,6 +3,7 @@ add_executable(dicraster-core-tests
   test_camera.cpp
   test_texture.cpp
   test_render.cpp
+  test_simd_shading.cpp
   test_validation.cpp
 )
 target_link_libraries(dicraster-core-tests PRIVATE DICRaster::Core GTest::gtest_main ${OpenCV_LIBS})

@@ -284,7 +284,7 @@ TEST(TextureSampler, PolynomialReproduction) {
 
 TEST(TextureSampler, LookupTablesApproximateDirectEvaluation) {
     // Texels in [0, 1], so absolute errors are relative to the full range. Expected scale for a
-    // 1024-entry table over [0, R]: nearest entry ~ h/2 |w'|, lerp ~ h^2/8 |w''|, h = R / 1023.
+    // table of 512 entries per texel: nearest entry ~ h/2 |w'|, lerp ~ h^2/8 |w''|, h = 1 / 512.
     const int w = 24, h = 20;
     const Texture tex(w, h, 1, randomValues(w * h, 3));
     std::mt19937 rng(11);
@@ -481,7 +481,8 @@ TEST(TextureBatch, AgreesWithSampleForEveryKernel) {
                             dicraster::TextureKernel::CatmullRom, dicraster::TextureKernel::MitchellNetravali,
                             dicraster::TextureKernel::CubicBSpline, dicraster::TextureKernel::Lanczos3,
                             dicraster::TextureKernel::QuinticBSpline}) {
-            for (auto ev : {dicraster::KernelEvaluation::Direct, dicraster::KernelEvaluation::LookupLerp}) {
+            for (auto ev : {dicraster::KernelEvaluation::Direct, dicraster::KernelEvaluation::Lookup,
+                            dicraster::KernelEvaluation::LookupLerp}) {
                 const dicraster::TextureSampler sampler(tex, kernel, ev);
                 std::vector<double> s(1000), t(1000), batch(1000 * channels), one(channels);
                 for (std::size_t k = 0; k < s.size(); ++k) s[k] = coord(rng), t[k] = coord(rng);

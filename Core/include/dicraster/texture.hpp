@@ -29,8 +29,8 @@ enum class TextureKernel {
     QuinticBSpline,
 };
 
-// How a cubic/quintic/Lanczos kernel weight is evaluated: directly (Horner), from a 1024-entry
-// table (nearest entry), or from the table with linear interpolation between entries.
+// How a cubic/quintic/Lanczos kernel weight is evaluated: directly (Horner), from a table of 512
+// entries per texel of distance (nearest entry), or from the table with linear interpolation.
 enum class KernelEvaluation { Direct, Lookup, LookupLerp };
 
 class Texture {
@@ -80,8 +80,8 @@ public:
     // Writes texture.channels() values for texture coordinate (s, t).
     void sample(double s, double t, double* out) const;
     // sample() for n coordinates, out[k * channels + c]. Grey BC-cubic kernels (Catmull-Rom,
-    // Mitchell-Netravali, cubic B-spline) evaluated directly take a SIMD path away from the
-    // border; the result agrees with sample() to rounding.
+    // Mitchell-Netravali, cubic B-spline), in any KernelEvaluation, take a SIMD path away from
+    // the border; the result agrees with sample() to rounding (bit for bit for the lookup forms).
     void sampleBatch(const double* s, const double* t, std::size_t n, double* out) const;
 
     const Texture& texture() const { return *texture_; }
@@ -91,7 +91,8 @@ private:
     const Texture* texture_;
     TextureKernel kernel_;
     KernelEvaluation evaluation_;
-    std::vector<double> table_;  // kernelWeight sampled over [0, radius], for the lookup forms
+    std::vector<double> table_;      // kernelWeight sampled over [0, radius], for the lookup forms
+    std::vector<double> tap_table_;  // the same weights per tap and sample fraction (SIMD batch)
     double cubic_b_ = -1.0, cubic_c_ = 0.0;  // B, C of a BC-cubic with a SIMD batch path; B < 0: none
 };
 

@@ -4,6 +4,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "../simd/nodal_shade.hpp"
 
 #include <dicraster/shader.hpp>
 
@@ -27,12 +28,29 @@ Vec3 surfaceNormalTowardsCamera(const PreparedElement<T>& el, double xi, double 
     return normal.dot(p) > 0.0 ? Vec3(-normal) : normal;
 }
 
-// Textures are sampled in a batch per element, so that the sampler can use its SIMD path.
+// Textures are sampled in a batch per element, so that the sampler can use its SIMD path; with
+// `simd`, the texture coordinates of a grey texture are interpolated and compacted by uvRow.
 template <ElementType T>
 void shadeTexture(const PreparedMesh& mesh, std::size_t element_index, const Overlap& o, std::int32_t k,
-                  int channels, TileScratch& s) {
+                  int channels, bool simd, TileScratch& s) {
     constexpr int n = ElementTraits<T>::kNodes;
     const double* attr = mesh.attributes.data() + element_index * n * mesh.stride;
+    if (simd && channels == 1) {
+        const auto w = static_cast<std::size_t>(o.x1 - o.x0);
+        const std::size_t room = w * static_cast<std::size_t>(o.y1 - o.y0) + kUvRowPadding;
+        s.shade_u.resize(room), s.shade_v.resize(2 * room), s.shade_sample.resize(room);
+        std::size_t count = 0;
+        for (int j = o.y0; j < o.y1; ++j) {
+            const std::size_t t = s.index(o.x0, j);
+            count += uvRow<T>(attr, s.xi.data() + t, s.eta.data() + t, s.winner.data() + t, w, k, t,
+                              s.shade_u.data() + count, s.shade_v.data() + count, s.shade_sample.data() + count);
+        }
+        if (count == 0) return;
+        double* values = s.shade_v.data() + room;
+        mesh.sampler->sampleBatch(s.shade_u.data(), s.shade_v.data(), count, values);
+        for (std::size_t q = 0; q < count; ++q) s.value[s.shade_sample[q]] = values[q];
+        return;
+    }
     s.shade_u.clear(), s.shade_v.clear(), s.shade_sample.clear();
     for (int j = o.y0; j < o.y1; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
@@ -97,14 +115,27 @@ void shadeSamples(const PreparedMesh& mesh, const PreparedElement<T>& el, std::s
     }
 }
 
+// One-channel nodal fields, the common case, go row by row to the SIMD kernel.
+template <ElementType T>
+void shadeNodalSimd(const PreparedMesh& mesh, std::size_t element_index, const Overlap& o, std::int32_t k,
+                    TileScratch& s) {
+    const double* attr = mesh.attributes.data() + element_index * ElementTraits<T>::kNodes * mesh.stride;
+    const auto n = static_cast<std::size_t>(o.x1 - o.x0);
+    for (int j = o.y0; j < o.y1; ++j) {
+        const std::size_t t = s.index(o.x0, j);
+        shadeNodalRow<T>(attr, s.xi.data() + t, s.eta.data() + t, s.winner.data() + t, n, k, s.value.data() + t);
+    }
+}
+
 template <ElementType T>
 void shade(const PreparedMesh& mesh, const PreparedElement<T>& el, std::size_t element_index,
-           const Overlap& o, std::int32_t k, int channels, TileScratch& s) {
+           const Overlap& o, std::int32_t k, int channels, bool simd, TileScratch& s) {
     switch (mesh.shader) {
         case ShaderKind::Nodal:
+            if (simd && channels == 1) return shadeNodalSimd<T>(mesh, element_index, o, k, s);
             return shadeSamples<T, ShaderKind::Nodal>(mesh, el, element_index, o, k, channels, s);
         case ShaderKind::Texture:
-            return shadeTexture<T>(mesh, element_index, o, k, channels, s);
+            return shadeTexture<T>(mesh, element_index, o, k, channels, simd, s);
         case ShaderKind::AnalyticParent:
             return shadeSamples<T, ShaderKind::AnalyticParent>(mesh, el, element_index, o, k, channels, s);
         case ShaderKind::AnalyticTexture:

@@ -20,6 +20,8 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
     for (int i = 0; i < 3; ++i) a[i] = hn::Set(d, e.a[i]), b[i] = hn::Set(d, e.b[i]), c[i] = hn::Set(d, e.c[i]);
     const V iw0 = hn::Set(d, e.inv_w[0]), iw1 = hn::Set(d, e.inv_w[1]), iw2 = hn::Set(d, e.inv_w[2]);
     const V tol = hn::Set(d, -e.tolerance), one = hn::Set(d, 1.0);
+    const hn::Rebind<std::int32_t, decltype(d)> di;  // the winner indices, one per double lane
+    const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
         const V qx = hn::MaskedLoad(lanes, d, qx_p + i), qy = hn::MaskedLoad(lanes, d, qy_p + i);
@@ -36,10 +38,10 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
         hn::BlendedStore(z, win, d, depth_p + i);
         hn::BlendedStore(p1 * z, win, d, xi_p + i);
         hn::BlendedStore(p2 * z, win, d, eta_p + i);
-        std::uint8_t bits[8] = {};
-        hn::StoreMaskBits(d, win, bits);
-        for (std::size_t lane = 0; lane < L; ++lane)
-            if (bits[lane / 8] & (1u << (lane % 8))) winner_p[i + lane] = k;
+        // Winner indices are int32 beside double lanes: merge as doubles (exact for any int32), narrow.
+        const auto ilanes = hn::FirstN(di, n - i);
+        const V old = hn::PromoteTo(d, hn::MaskedLoad(ilanes, di, winner_p + i));
+        hn::BlendedStore(hn::DemoteTo(di, hn::IfThenElse(win, winner, old)), ilanes, di, winner_p + i);
     }
 }
 

@@ -1,0 +1,105 @@
+// The SIMD shading kernels (simd/nodal_shade.cpp: nodal fields and texture coordinates; the table
+// forms of simd/texture_cubic_batch.cpp) against the scalar reference kernels
+// (RenderOptions::simd = false), for every element type, on a curved, overlapping mesh seen by an
+// undistorted camera (the regular sample grid, tri3's SIMD row kernel) and a distorted one.
+#include "test_scenes.hpp"
+
+#include <dicraster/render.hpp>
+#include <dicraster/texture.hpp>
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+namespace dicraster {
+namespace {
+
+using testing::frontCamera;
+using testing::gridMesh;
+
+// A curved sheet folded over itself in depth order would hide nothing; two sheets at different
+// depths overlapping in the image make the winner test (winner == k) matter in the kernels.
+Mesh curvedSheet(ElementType type, double z0, double shift) {
+    return gridMesh(type, 4, 3, -3, 3, -2, 2, [=](double x, double y) {
+        return Vec3(x + 0.05 * y * y + shift, y, z0 + 0.15 * x * x - 0.1 * x * y);
+    });
+}
+
+std::vector<double> randomValues(std::size_t n, unsigned seed, double lo, double hi) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(lo, hi);
+    std::vector<double> v(n);
+    for (auto& x : v) x = u(rng);
+    return v;
+}
+
+void expectSimdMatchesScalar(const Scene& scene, const Camera& camera, double tolerance) {
+    RenderOptions o;
+    o.threads = 1;
+    o.cull_back_faces = false;  // the grid's winding faces away from this camera
+    o.subsampling = 2;
+    o.truth = true;
+    const RenderResult simd = Renderer(camera, o).render(scene);
+    o.simd = false;
+    const RenderResult scalar = Renderer(camera, o).render(scene);
+    ASSERT_EQ(simd.image.values.size(), scalar.image.values.size());
+    int covered = 0;
+    for (std::size_t p = 0; p < simd.image.values.size(); ++p) {
+        ASSERT_NEAR(simd.image.values[p], scalar.image.values[p], tolerance) << "pixel " << p;
+        ASSERT_EQ(simd.image.element_id[p], scalar.image.element_id[p]) << "pixel " << p;
+        ASSERT_EQ(simd.image.mesh_id[p], scalar.image.mesh_id[p]) << "pixel " << p;
+        covered += simd.image.element_id[p] >= 0;
+    }
+    EXPECT_GT(covered, 4000);
+    // Both meshes are visible somewhere: the winner test was exercised.
+    int far = 0;
+    for (auto m : simd.image.mesh_id) far += m == 1;
+    EXPECT_GT(far, 200);
+}
+
+class SimdShading : public ::testing::TestWithParam<ElementType> {};
+
+TEST_P(SimdShading, NodalFieldAgreesWithScalar) {
+    for (const Camera& camera : {frontCamera(160, 120, 150.0), frontCamera(160, 120, 150.0, Distortion::brownConrady(-0.08, 0.02, 0.0, 0.0))}) {
+        Scene scene;
+        for (int m = 0; m < 2; ++m) {
+            Mesh mesh = curvedSheet(GetParam(), 10.0 + 2.0 * m, 1.5 * m);
+            // An arbitrary field per node (not a polynomial the elements reproduce): every shape
+            // function's weight shows in the result.
+            mesh.shader = NodalShader{1, randomValues(mesh.points.size() / 3, 7 + m, -50.0, 150.0)};
+            scene.meshes.push_back(std::move(mesh));
+        }
+        expectSimdMatchesScalar(scene, camera, 1e-12);
+    }
+}
+
+TEST_P(SimdShading, TextureCoordinatesAndTableKernelsAgreeWithScalar) {
+    const auto texture = std::make_shared<const Texture>(64, 48, 1, randomValues(64 * 48, 3, 0.0, 255.0));
+    for (auto ev : {KernelEvaluation::Direct, KernelEvaluation::Lookup, KernelEvaluation::LookupLerp}) {
+        for (auto kernel : {TextureKernel::CatmullRom, TextureKernel::CubicBSpline, TextureKernel::Lanczos3}) {
+            Scene scene;
+            for (int m = 0; m < 2; ++m) {
+                Mesh mesh = curvedSheet(GetParam(), 10.0 + 2.0 * m, 1.5 * m);
+                TextureShader t;
+                t.texture = texture;
+                t.kernel = kernel;
+                t.evaluation = ev;
+                // uv in (-0.05, 1.05): the batch's interior path and the border fallback both run.
+                for (std::size_t i = 0; i < mesh.points.size(); i += 3)
+                    t.uv.insert(t.uv.end(), {(mesh.points[i] + 3.0) / 6.0 * 1.1 - 0.05, (mesh.points[i + 1] + 2.0) / 4.0 * 1.1 - 0.05});
+                mesh.shader = std::move(t);
+                scene.meshes.push_back(std::move(mesh));
+            }
+            SCOPED_TRACE(::testing::Message() << "kernel " << static_cast<int>(kernel) << " evaluation " << static_cast<int>(ev));
+            expectSimdMatchesScalar(scene, frontCamera(160, 120, 150.0), 1e-12 * 255.0);
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Core, SimdShading,
+                         ::testing::Values(ElementType::Tri3, ElementType::Tri6, ElementType::Quad4, ElementType::Quad8,
+                                           ElementType::Quad9));
+
+}  // namespace
+}  // namespace dicraster
