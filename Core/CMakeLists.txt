@@ -20,6 +20,7 @@ add_library(DICRasterCore
   src/render.cpp
   src/calibration_target.cpp
   src/sensor_model.cpp
+  src/simd/hull_compact.cpp
   src/simd/newton_batch.cpp
   src/simd/nodal_shade.cpp
   src/simd/texture_cubic_batch.cpp

@@ -1,5 +1,5 @@
 // The SIMD shading kernels (simd/nodal_shade.cpp: nodal fields and texture coordinates; the table
-// forms of simd/texture_cubic_batch.cpp) against the scalar reference kernels
+// forms of simd/texture_cubic_batch.cpp) and the SIMD hull pass (simd/hull_compact.cpp) against the scalar reference kernels
 // (RenderOptions::simd = false), for every element type, on a curved, overlapping mesh seen by an
 // undistorted camera (the regular sample grid, tri3's SIMD row kernel) and a distorted one.
 #include "test_scenes.hpp"
@@ -52,6 +52,8 @@ void expectSimdMatchesScalar(const Scene& scene, const Camera& camera, double to
         covered += simd.image.element_id[p] >= 0;
     }
     EXPECT_GT(covered, 4000);
+    // The SIMD hull pass (simd/hull_compact.cpp) hands Newton the same candidates as the scalar one.
+    EXPECT_EQ(simd.report.samples_tested, scalar.report.samples_tested);
     // Both meshes are visible somewhere: the winner test was exercised.
     int far = 0;
     for (auto m : simd.image.mesh_id) far += m == 1;

@@ -4,6 +4,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "../simd/hull_compact.hpp"
 #include "../simd/newton_batch.hpp"
 
 #include <dicraster/inverse_map.hpp>
@@ -53,6 +54,24 @@ inline void affineStart(const PreparedElement<T>& el, double qx, double qy, doub
     }
 }
 
+// The element's hull and affine seed as the SIMD hull pass takes them (simd/hull_compact.hpp).
+template <ElementType T>
+HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
+    HullRow row;
+    row.fans = use_fan ? el.hull.count : 0;
+    for (int j = 0; j <= row.fans && use_fan; ++j) {
+        const Line2& r = el.hull.radial[j == row.fans ? 0 : j];
+        row.radial_a[j] = r.a, row.radial_b[j] = r.b, row.radial_c[j] = r.c;
+        if (j == row.fans) break;
+        const Line2& e = el.hull.outer[j];
+        row.outer_a[j] = e.a, row.outer_b[j] = e.b, row.outer_c[j] = e.c;
+    }
+    row.tolerance = kHullTolerancePx;
+    for (int i = 0; i < 6; ++i) row.seed[i] = el.seed[i];
+    row.triangle = ElementTraits<T>::kTriangle;
+    return row;
+}
+
 // Three stages (sec. 3.5), so that SIMD lanes stay full: the hull test compacts the points that
 // pass into a batch, Newton solves the batch (SIMD across points, or the scalar reference), and
 // the converged points go through the domain and depth tests. The rare point whose Newton does not
@@ -75,7 +94,15 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     }
     NewtonBatch& batch = s.batch;
     batch.clear();
-    for (int j = o.y0; j < o.y1; ++j) {
+    if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD hull pass
+        const HullRow row = hullRow(el, use_fan);
+        for (int j = o.y0; j < o.y1; ++j) {
+            const std::size_t t = s.index(o.x0, j);
+            compactHullRow(row, s.samples.qx.data() + t, s.samples.qy.data() + t, s.samples.xn.data() + t,
+                           s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
+        }
+    }
+    for (int j = o.y0; j < o.y1 && !(simd && s.samples.regular); ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
             if (!s.samples.valid[t]) continue;
