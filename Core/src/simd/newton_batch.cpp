@@ -9,6 +9,7 @@
 #include "simd/newton_batch.hpp"
 
 #include <limits>
+#include <utility>
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
@@ -18,88 +19,105 @@ using D = hn::ScalableTag<double>;
 using V = hn::Vec<D>;
 using M = hn::Mask<D>;
 
-// Shape functions and derivatives (element.hpp's ElementTraits, written for vectors).
+// The projected residual r = sum_i N_i(xi, eta) (x_n W_i - X_i) (eq. 26) and W = sum_i N_i W_i are
+// polynomials in (xi, eta); expanded once per element into monomials xi^p eta^q, an iteration
+// evaluates them and their derivatives from a few powers instead of every shape function and its
+// two derivatives (about a third of the arithmetic for quad8). Monomials<T>::kN[i] expands
+// ElementTraits<T>::shape's N_i (element.hpp), the scalar reference solveProjectedResidual's map.
 template <ElementType T>
-HWY_INLINE void shapeV(D d, V xi, V eta, V* N, V* dxi, V* deta) {
-    const V one = hn::Set(d, 1.0), two = hn::Set(d, 2.0), four = hn::Set(d, 4.0);
-    const V half = hn::Set(d, 0.5), quarter = hn::Set(d, 0.25);
-    if constexpr (T == ElementType::Tri6) {
-        const V l0 = one - xi - eta;
-        N[0] = l0 * (two * l0 - one);
-        N[1] = xi * (two * xi - one);
-        N[2] = eta * (two * eta - one);
-        N[3] = four * l0 * xi;
-        N[4] = four * xi * eta;
-        N[5] = four * eta * l0;
-        dxi[0] = one - four * l0;
-        dxi[1] = four * xi - one;
-        dxi[2] = hn::Zero(d);
-        dxi[3] = four * (l0 - xi);
-        dxi[4] = four * eta;
-        dxi[5] = hn::Neg(four * eta);
-        deta[0] = one - four * l0;
-        deta[1] = hn::Zero(d);
-        deta[2] = four * eta - one;
-        deta[3] = hn::Neg(four * xi);
-        deta[4] = four * xi;
-        deta[5] = four * (l0 - eta);
-    } else if constexpr (T == ElementType::Quad4) {
-        const V xm = one - xi, xp = one + xi, em = one - eta, ep = one + eta;
-        N[0] = quarter * xm * em;
-        N[1] = quarter * xp * em;
-        N[2] = quarter * xp * ep;
-        N[3] = quarter * xm * ep;
-        dxi[0] = hn::Neg(quarter * em);
-        dxi[1] = quarter * em;
-        dxi[2] = quarter * ep;
-        dxi[3] = hn::Neg(quarter * ep);
-        deta[0] = hn::Neg(quarter * xm);
-        deta[1] = hn::Neg(quarter * xp);
-        deta[2] = quarter * xp;
-        deta[3] = quarter * xm;
-    } else if constexpr (T == ElementType::Quad8) {
-        const V xm = one - xi, xp = one + xi, em = one - eta, ep = one + eta;
-        const V bx = one - xi * xi, by = one - eta * eta;
-        N[0] = quarter * xm * em * (hn::Neg(xi) - eta - one);
-        N[1] = quarter * xp * em * (xi - eta - one);
-        N[2] = quarter * xp * ep * (xi + eta - one);
-        N[3] = quarter * xm * ep * (hn::Neg(xi) + eta - one);
-        N[4] = half * bx * em;
-        N[5] = half * xp * by;
-        N[6] = half * bx * ep;
-        N[7] = half * xm * by;
-        dxi[0] = quarter * em * (two * xi + eta);
-        dxi[1] = quarter * em * (two * xi - eta);
-        dxi[2] = quarter * ep * (two * xi + eta);
-        dxi[3] = quarter * ep * (two * xi - eta);
-        dxi[4] = hn::Neg(xi * em);
-        dxi[5] = half * by;
-        dxi[6] = hn::Neg(xi * ep);
-        dxi[7] = hn::Neg(half * by);
-        deta[0] = quarter * xm * (xi + two * eta);
-        deta[1] = quarter * xp * (hn::Neg(xi) + two * eta);
-        deta[2] = quarter * xp * (xi + two * eta);
-        deta[3] = quarter * xm * (hn::Neg(xi) + two * eta);
-        deta[4] = hn::Neg(half * bx);
-        deta[5] = hn::Neg(eta * xp);
-        deta[6] = half * bx;
-        deta[7] = hn::Neg(eta * xm);
-    } else {
-        static_assert(T == ElementType::Quad9);
-        // Tensor-product Lagrange on nodes (-1, 1, 0) per axis; see ElementTraits<Quad9>.
-        V nx[3], dx[3], ny[3], dy[3];
-        nx[0] = half * xi * (xi - one), nx[1] = half * xi * (xi + one), nx[2] = one - xi * xi;
-        dx[0] = xi - half, dx[1] = xi + half, dx[2] = hn::Neg(two * xi);
-        ny[0] = half * eta * (eta - one), ny[1] = half * eta * (eta + one), ny[2] = one - eta * eta;
-        dy[0] = eta - half, dy[1] = eta + half, dy[2] = hn::Neg(two * eta);
-        constexpr int a[9] = {0, 1, 1, 0, 2, 1, 2, 0, 2};
-        constexpr int b[9] = {0, 0, 1, 1, 0, 2, 1, 2, 2};
-        for (int i = 0; i < 9; ++i) {
-            N[i] = nx[a[i]] * ny[b[i]];
-            dxi[i] = dx[a[i]] * ny[b[i]];
-            deta[i] = nx[a[i]] * dy[b[i]];
-        }
+struct Monomials;
+template <>
+struct Monomials<ElementType::Tri6> {
+    static constexpr int kCount = 6;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0}, kQ[kCount] = {0, 0, 1, 0, 1, 2};
+    static constexpr double kN[6][kCount] = {{1, -3, -3, 2, 4, 2}, {0, -1, 0, 2, 0, 0}, {0, 0, -1, 0, 0, 2},
+                                             {0, 4, 0, -4, -4, 0}, {0, 0, 0, 0, 4, 0},  {0, 0, 4, 0, -4, -4}};
+};
+template <>
+struct Monomials<ElementType::Quad4> {
+    static constexpr int kCount = 4;
+    static constexpr int kP[kCount] = {0, 1, 0, 1}, kQ[kCount] = {0, 0, 1, 1};
+    static constexpr double kN[4][kCount] = {
+        {0.25, -0.25, -0.25, 0.25}, {0.25, 0.25, -0.25, -0.25}, {0.25, 0.25, 0.25, 0.25}, {0.25, -0.25, 0.25, -0.25}};
+};
+template <>
+struct Monomials<ElementType::Quad8> {
+    static constexpr int kCount = 8;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2};
+    static constexpr double kN[8][kCount] = {
+        {-0.25, 0, 0, 0.25, 0.25, 0.25, -0.25, -0.25}, {-0.25, 0, 0, 0.25, -0.25, 0.25, -0.25, 0.25},
+        {-0.25, 0, 0, 0.25, 0.25, 0.25, 0.25, 0.25},   {-0.25, 0, 0, 0.25, -0.25, 0.25, 0.25, -0.25},
+        {0.5, 0, -0.5, -0.5, 0, 0, 0.5, 0},            {0.5, 0.5, 0, 0, 0, -0.5, 0, -0.5},
+        {0.5, 0, 0.5, -0.5, 0, 0, -0.5, 0},            {0.5, -0.5, 0, 0, 0, -0.5, 0, 0.5}};
+};
+template <>
+struct Monomials<ElementType::Quad9> {
+    static constexpr int kCount = 9;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1, 2}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2, 2};
+    static constexpr double kN[9][kCount] = {
+        {0, 0, 0, 0, 0.25, 0, -0.25, -0.25, 0.25},  {0, 0, 0, 0, -0.25, 0, -0.25, 0.25, 0.25},
+        {0, 0, 0, 0, 0.25, 0, 0.25, 0.25, 0.25},    {0, 0, 0, 0, -0.25, 0, 0.25, -0.25, 0.25},
+        {0, 0, -0.5, 0, 0, 0.5, 0.5, 0, -0.5},      {0, 0.5, 0, 0.5, 0, 0, 0, -0.5, -0.5},
+        {0, 0, 0.5, 0, 0, 0.5, -0.5, 0, -0.5},      {0, -0.5, 0, 0.5, 0, 0, 0, 0.5, -0.5},
+        {1, 0, 0, -1, 0, -1, 0, 0, 1}};
+};
+
+// Monomial coefficients of a nodal field: c_m = sum_i v_i kN[i][m].
+template <ElementType T>
+void monomialCoefficients(const double* v, double* c) {
+    using Mo = Monomials<T>;
+    for (int m = 0; m < Mo::kCount; ++m) {
+        c[m] = 0.0;
+        for (int i = 0; i < ElementTraits<T>::kNodes; ++i) c[m] += Mo::kN[i][m] * v[i];
     }
+}
+
+// xi^p eta^q from the powers X[p] = xi^p, Y[q] = eta^q (X[0] = Y[0] = 1 need no multiply).
+template <int p, int q>
+HWY_INLINE V power(const V* X, const V* Y) {
+    if constexpr (p == 0) return Y[q];
+    else if constexpr (q == 0) return X[p];
+    else return hn::Mul(X[p], Y[q]);
+}
+
+// Term m of f = sum_m c_m xi^p eta^q and of its derivatives; d/dxi xi^p eta^q = p xi^(p-1) eta^q
+// with DX[p] = p xi^(p-1), likewise for eta.
+template <ElementType T, int m>
+HWY_INLINE void term(const V* c, const V* X, const V* Y, const V* DX, const V* DY, V& f, V& f_xi, V& f_eta) {
+    constexpr int p = Monomials<T>::kP[m], q = Monomials<T>::kQ[m];
+    if constexpr (m == 0) {
+        f = c[0];
+        return;
+    } else {
+        f = hn::MulAdd(c[m], power<p, q>(X, Y), f);
+    }
+    if constexpr (p > 0) {
+        V t;
+        if constexpr (p == 1) t = Y[q];
+        else if constexpr (q == 0) t = DX[p];
+        else t = hn::Mul(DX[p], Y[q]);
+        f_xi = hn::MulAdd(c[m], t, f_xi);
+    }
+    if constexpr (q > 0) {
+        V t;
+        if constexpr (q == 1) t = X[p];
+        else if constexpr (p == 0) t = DY[q];
+        else t = hn::Mul(X[p], DY[q]);
+        f_eta = hn::MulAdd(c[m], t, f_eta);
+    }
+}
+
+template <ElementType T, std::size_t... m>
+HWY_INLINE void evaluateTerms(const V* c, const V* X, const V* Y, const V* DX, const V* DY, V& f, V& f_xi, V& f_eta,
+                              std::index_sequence<m...>) {
+    (term<T, static_cast<int>(m)>(c, X, Y, DX, DY, f, f_xi, f_eta), ...);
+}
+
+// f = sum_m c_m xi^p eta^q and its derivatives, with lane-wise coefficients c; f_xi, f_eta must
+// come in as zero.
+template <ElementType T>
+HWY_INLINE void evaluate(const V* c, const V* X, const V* Y, const V* DX, const V* DY, V& f, V& f_xi, V& f_eta) {
+    evaluateTerms<T>(c, X, Y, DX, DY, f, f_xi, f_eta, std::make_index_sequence<Monomials<T>::kCount>{});
 }
 
 template <ElementType T>
@@ -119,36 +137,36 @@ template <ElementType T>
 HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings& s, double* HWY_RESTRICT xn_p,
                             double* HWY_RESTRICT yn_p, double* HWY_RESTRICT xi_p, double* HWY_RESTRICT eta_p,
                             double* HWY_RESTRICT depth_p, double* HWY_RESTRICT ok_p) {
-    constexpr int n = ElementTraits<T>::kNodes;
+    using Mo = Monomials<T>;
+    constexpr int nm = Mo::kCount;
+    double cx[nm], cy[nm], cw[nm];
+    monomialCoefficients<T>(nodes.X, cx);
+    monomialCoefficients<T>(nodes.Y, cy);
+    monomialCoefficients<T>(nodes.W, cw);
     const V xn = hn::LoadU(d, xn_p), yn = hn::LoadU(d, yn_p);
-    V a[n], b[n];
-    for (int i = 0; i < n; ++i) {
-        const V w = hn::Set(d, nodes.W[i]);
-        a[i] = hn::MulSub(xn, w, hn::Set(d, nodes.X[i]));
-        b[i] = hn::MulSub(yn, w, hn::Set(d, nodes.Y[i]));
+    // Residual coefficients per lane: x_n W - X and y_n W - Y, expanded.
+    V a[nm], b[nm], wc[nm];
+    for (int m = 0; m < nm; ++m) {
+        wc[m] = hn::Set(d, cw[m]);
+        a[m] = hn::MulSub(xn, wc[m], hn::Set(d, cx[m]));
+        b[m] = hn::MulSub(yn, wc[m], hn::Set(d, cy[m]));
     }
     V xi = hn::LoadU(d, xi_p), eta = hn::LoadU(d, eta_p);
     V out_xi = xi, out_eta = eta, out_w = hn::Zero(d), out_ok = hn::Zero(d);
-    const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
     const V focal = hn::Set(d, s.focal), focal2 = hn::Set(d, s.focal * s.focal);
     const V target = hn::Set(d, s.target_residual_px), tol = hn::Set(d, s.residual_tolerance_px);
     const V det_tol = hn::Set(d, s.det_tolerance), max_step = hn::Set(d, s.max_step);
     const V step_tol = hn::Set(d, s.step_tolerance);
     M active = hn::FirstN(d, hn::Lanes(d));
     M last = hn::Not(active);
-    V N[n], dxi[n], deta[n];
     for (int it = 0;; ++it) {
-        shapeV<T>(d, xi, eta, N, dxi, deta);
-        V rx = zero, ry = zero, w = zero, j00 = zero, j01 = zero, j10 = zero, j11 = zero;
-        for (int i = 0; i < n; ++i) {
-            rx = hn::MulAdd(N[i], a[i], rx);
-            ry = hn::MulAdd(N[i], b[i], ry);
-            w = hn::MulAdd(N[i], hn::Set(d, nodes.W[i]), w);
-            j00 = hn::MulAdd(dxi[i], a[i], j00);
-            j01 = hn::MulAdd(deta[i], a[i], j01);
-            j10 = hn::MulAdd(dxi[i], b[i], j10);
-            j11 = hn::MulAdd(deta[i], b[i], j11);
-        }
+        const V X[3] = {one, xi, hn::Mul(xi, xi)}, Y[3] = {one, eta, hn::Mul(eta, eta)};
+        const V DX[3] = {zero, one, hn::Mul(two, xi)}, DY[3] = {zero, one, hn::Mul(two, eta)};
+        V rx = zero, ry = zero, j00 = zero, j01 = zero, j10 = zero, j11 = zero, w = zero, w_xi = zero, w_eta = zero;
+        evaluate<T>(a, X, Y, DX, DY, rx, j00, j01);
+        evaluate<T>(b, X, Y, DX, DY, ry, j10, j11);
+        evaluate<T>(wc, X, Y, DX, DY, w, w_xi, w_eta);  // derivatives unused: the compiler drops them
         const V det = j00 * j11 - j01 * j10;
         const V r2 = rx * rx + ry * ry;
         const V tw = target * w;
