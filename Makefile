@@ -16,7 +16,7 @@ BUILD_TYPE ?= RelWithDebInfo
 JOBS       ?= 2
 PREFIX     ?= /usr/local
 
-.PHONY: all deps configure build test demo install clean bench
+.PHONY: all deps configure build test demo install clean bench accuracy-report validate
 
 all: build
 
@@ -48,6 +48,44 @@ BENCH_ARGS ?= --frames 16 --dic-runs 3 --compare-riley --riley-venv $(BUILD_DIR)
 
 bench: build
 	$(BUILD_DIR)/bin/dicraster-bench $(BENCH_ARGS)
+
+# `make accuracy-report` (Testing/Bench/README.md): speed against error per element type on a curved
+# shell, a plate with a hole and a sphere: our exact pathway at SS = 1-8, linear tessellations at
+# k = 1-16 through our tri3 path and riley-raster (when $(BUILD_DIR)/riley-venv has it), against
+# our exact pathway at SS = 16; writes $(ACCURACY_OUT)/accuracy.md, accuracy.csv and a PNG per scene.
+# About 10 minutes on the shared 2-core machine.
+ACCURACY_OUT  ?= $(BUILD_DIR)/accuracy-report
+ACCURACY_ARGS ?= --runs 3 --compare-riley --riley-venv $(BUILD_DIR)/riley-venv
+
+accuracy-report: build
+	$(BUILD_DIR)/bin/dicraster-bench --benchmark accuracy $(ACCURACY_ARGS) --out $(ACCURACY_OUT) \
+	  --json $(ACCURACY_OUT)/accuracy.json
+	/usr/bin/python3 Testing/Bench/accuracy_report.py --csv $(ACCURACY_OUT)/accuracy.csv \
+	  --json $(ACCURACY_OUT)/accuracy.json --out $(ACCURACY_OUT)
+
+# `make validate` (Testing/Validate/README.md): pyvale's 2-D DIC, an independently written DIC
+# engine, on our rendered rigid translations, uniform strains and the plate with a hole; the error
+# tables go to $(VALIDATE_OUT)/validation.md with PNGs of the error maps. Not part of `make test`:
+# it installs pyvale from PyPI (about 760 MB with NumPy 2, PyPI's vtk, Qt, ...) into its own venv,
+# without the system site packages, since PyPI's vtk must not shadow ParaView's vtkmodules; the
+# venv is made once and reused while it holds PYVALE_VERSION. About 3 minutes on 2 idle cores
+# (plus about 2 for the first install).
+PYVALE_VERSION ?= 2026.10.2
+VALIDATE_VENV  ?= $(BUILD_DIR)/validate-venv
+VALIDATE_OUT   ?= $(BUILD_DIR)/validate
+VALIDATE_ARGS  ?=
+
+validate: build
+	@if env -u PYTHONPATH $(VALIDATE_VENV)/bin/python -c "import importlib.metadata as m, sys; \
+	  sys.exit(m.version('pyvale') != '$(PYVALE_VERSION)')" 2>/dev/null; then \
+	  echo "$(VALIDATE_VENV): pyvale $(PYVALE_VERSION) already installed"; \
+	else \
+	  rm -rf $(VALIDATE_VENV) && /usr/bin/python3 -m venv $(VALIDATE_VENV) && \
+	  env -u PYTHONPATH $(VALIDATE_VENV)/bin/pip install --disable-pip-version-check --no-input \
+	    pyvale==$(PYVALE_VERSION); \
+	fi
+	. $(BUILD_DIR)/env.sh && /usr/bin/python3 Testing/Validate/validate.py --venv $(VALIDATE_VENV) \
+	  --out $(VALIDATE_OUT) $(VALIDATE_ARGS)
 
 install: build
 	cmake --install $(BUILD_DIR) --prefix $(PREFIX)

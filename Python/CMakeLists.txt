@@ -10,11 +10,14 @@ set(dicraster_python_files
   dicraster/cli.py
   dicraster/groundtruth.py
   dicraster/images.py
+  dicraster/manifest.py
+  dicraster/memory.py
   dicraster/progress.py
   dicraster/platehole.py
   dicraster/readers.py
   dicraster/render.py
   dicraster/rig.py
+  dicraster/sensor.py
   dicraster/vtkerrors.py)
 
 set(dicraster_python_outputs)
@@ -60,6 +63,12 @@ dicraster_write_launcher("${CMAKE_CURRENT_BINARY_DIR}/dicraster-install"
   "/prefix/${CMAKE_INSTALL_BINDIR}" "/prefix/${DICRASTER_PYTHON_DESTINATION}")
 install(PROGRAMS "${CMAKE_CURRENT_BINARY_DIR}/dicraster-install"
   DESTINATION "${CMAKE_INSTALL_BINDIR}" RENAME dicraster)
+
+# The version the manifests of render_sequence record (dicraster.manifest.dicraster_version).
+set(dicraster_version_py "${PROJECT_BINARY_DIR}/${DICRASTER_PYTHON_DESTINATION}/dicraster/_version.py")
+file(CONFIGURE OUTPUT "${dicraster_version_py}"
+  CONTENT "__version__ = \"${PROJECT_VERSION}\"\n")
+install(FILES "${dicraster_version_py}" DESTINATION "${DICRASTER_PYTHON_DESTINATION}/dicraster")
 
 add_custom_target(dicraster-python ALL DEPENDS ${dicraster_python_outputs})
 

@@ -30,10 +30,14 @@ PACKAGES=(
   # tests, benchmarks, examples
   libopencv-dev libgtest-dev libbenchmark-dev
   python3-pytest python3-numpy
+  # `make accuracy-report`'s plots (Testing/Bench/accuracy_report.py)
+  python3-matplotlib
   # the dicraster command line's progress bar; an independent image decoder in the Python tests
   python3-tqdm python3-pil
   # headless GUI tests
   xvfb xauth
+  # `make validate`: `python3 -m venv` (with ensurepip) for the venv it installs pyvale into
+  python3-venv
   # `make fuzz`: clang with libFuzzer and its sanitizer runtimes (libclang-rt-14-dev is only
   # recommended by libclang-common-14-dev, and --no-install-recommends would skip it)
   clang libclang-rt-14-dev

@@ -9,11 +9,13 @@ set(paraview_classes       # ParaView-facing convenience classes (stereo set-up 
   vtkDICCameraImages)
 set(private_sources        # non-wrapped .cxx files
   vtkDICCameraOpenCV.cxx
-  vtkDICSceneConversion.cxx)
+  vtkDICSceneConversion.cxx
+  vtkDICSensorModelConversion.cxx)
 set(private_headers
   vtkDICCameraInternal.h
   vtkDICCameraRotation.h
-  vtkDICSceneConversion.h)
+  vtkDICSceneConversion.h
+  vtkDICSensorModelConversion.h)
 
 vtk_module_add_module(DICRaster::Filters
   CLASSES         ${camera_classes} ${filter_classes} ${paraview_classes}

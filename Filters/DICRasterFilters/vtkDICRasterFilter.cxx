@@ -2,6 +2,7 @@
 #include "vtkDICCamera.h"
 #include "vtkDICCameraInternal.h"
 #include "vtkDICSceneConversion.h"
+#include "vtkDICSensorModelConversion.h"
 
 #include "vtkAlgorithm.h"
 #include "vtkCompositeDataIterator.h"
@@ -24,14 +25,33 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkDICRasterFilter);
 
+namespace
+{
+// What RequestData and EstimateMemory both need from the inputs and settings.
+struct Prepared
+{
+  std::vector<dicraster::Camera> Cameras;
+  std::vector<std::string> Names;
+  dicraster_vtk::ConvertedScene Scene;
+  dicraster::RenderOptions Options;
+};
+}
+
 struct vtkDICRasterFilter::Internals
 {
   std::vector<vtkSmartPointer<vtkDICCamera>> Cameras;
+
+  // Converts the cameras, settings, mesh and texture. Returns false after reporting the error
+  // with vtkErrorMacro; Core's InputError (from the texture) propagates to the caller.
+  static bool Prepare(
+    vtkDICRasterFilter* self, vtkDataObject* input, vtkImageData* texture, Prepared& out);
+  static dicraster::MemoryEstimate Estimate(const Prepared& prepared);
 };
 
 namespace
@@ -262,36 +282,27 @@ int vtkDICRasterFilter::RequestUpdateExtent(
   return 1;
 }
 
-int vtkDICRasterFilter::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+bool vtkDICRasterFilter::Internals::Prepare(
+  vtkDICRasterFilter* self, vtkDataObject* input, vtkImageData* textureImage, Prepared& out)
 {
-  vtkMultiBlockDataSet* output = vtkMultiBlockDataSet::GetData(outputVector, 0);
-  vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
-  vtkImageData* textureImage = vtkImageData::GetData(inputVector[1], 0);
-  if (!output || !input)
-  {
-    vtkErrorMacro("Missing input or output.");
-    return 0;
-  }
-  output->Initialize();
-
-  const int cameraCount = this->GetNumberOfCameras();
+  const int cameraCount = self->GetNumberOfCameras();
   if (cameraCount == 0)
   {
-    vtkErrorMacro("No cameras: AddCamera() at least one vtkDICCamera.");
-    return 0;
+    vtkErrorWithObjectMacro(self, "No cameras: AddCamera() at least one vtkDICCamera.");
+    return false;
   }
-  std::vector<dicraster::Camera> cameras;
-  std::vector<std::string> names;
+  std::vector<dicraster::Camera>& cameras = out.Cameras;
+  std::vector<std::string>& names = out.Names;
   for (int i = 0; i < cameraCount; ++i)
   {
-    names.push_back(CameraName(this->GetCamera(i), i));
+    names.push_back(CameraName(self->GetCamera(i), i));
     std::string error;
-    auto camera = dicraster_vtk::ToCoreCamera(this->GetCamera(i), &error);
+    auto camera = dicraster_vtk::ToCoreCamera(self->GetCamera(i), &error);
     if (!camera)
     {
-      vtkErrorMacro("Camera " << i << " ('" << names.back() << "') is invalid: " << error);
-      return 0;
+      vtkErrorWithObjectMacro(
+        self, "Camera " << i << " ('" << names.back() << "') is invalid: " << error);
+      return false;
     }
     cameras.push_back(std::move(*camera));
   }
@@ -307,73 +318,168 @@ int vtkDICRasterFilter::RequestData(
   }
 
   dicraster_vtk::ConversionOptions conversion;
-  conversion.DisplacementArray = this->DisplacementArrayName ? this->DisplacementArrayName : "";
-  conversion.Shading = this->Shading == SHADING_NODAL ? dicraster_vtk::ShadingKind::Nodal
-    : this->Shading == SHADING_TEXTURE                ? dicraster_vtk::ShadingKind::Texture
+  conversion.DisplacementArray = self->DisplacementArrayName ? self->DisplacementArrayName : "";
+  conversion.Shading = self->Shading == SHADING_NODAL ? dicraster_vtk::ShadingKind::Nodal
+    : self->Shading == SHADING_TEXTURE                ? dicraster_vtk::ShadingKind::Texture
                                                       : dicraster_vtk::ShadingKind::Analytic;
-  conversion.NodalArray = this->NodalArrayName ? this->NodalArrayName : "";
+  conversion.NodalArray = self->NodalArrayName ? self->NodalArrayName : "";
   conversion.TextureCoordinatesArray =
-    this->TextureCoordinatesArrayName ? this->TextureCoordinatesArrayName : "";
-  conversion.Kernel = static_cast<dicraster::TextureKernel>(this->TextureInterpolation);
-  conversion.Function = static_cast<dicraster::AnalyticFunction>(this->AnalyticFunction);
-  conversion.Domain = this->AnalyticDomain == DOMAIN_TEXTURE ? dicraster::AnalyticDomain::Texture
+    self->TextureCoordinatesArrayName ? self->TextureCoordinatesArrayName : "";
+  conversion.Kernel = static_cast<dicraster::TextureKernel>(self->TextureInterpolation);
+  conversion.Function = static_cast<dicraster::AnalyticFunction>(self->AnalyticFunction);
+  conversion.Domain = self->AnalyticDomain == DOMAIN_TEXTURE ? dicraster::AnalyticDomain::Texture
                                                              : dicraster::AnalyticDomain::Parent;
-  std::copy_n(this->AnalyticParameters, 6, conversion.Parameters.begin());
-  conversion.SkipUnsupportedCells = this->SkipUnsupportedCells;
+  std::copy_n(self->AnalyticParameters, 6, conversion.Parameters.begin());
+  conversion.SkipUnsupportedCells = self->SkipUnsupportedCells;
 
-  dicraster::RenderOptions options;
-  options.subsampling = this->SubSampling;
-  options.background = this->BackgroundValue;
-  options.threads = this->NumberOfThreads;
-  options.cull_back_faces = this->CullBackFaces;
-  options.truth = this->OutputTruthArrays;
+  dicraster::RenderOptions& options = out.Options;
+  options.subsampling = self->SubSampling;
+  options.background = self->BackgroundValue;
+  options.threads = self->NumberOfThreads;
+  options.cull_back_faces = self->CullBackFaces;
+  options.truth = self->OutputTruthArrays;
 
-  std::vector<vtkSmartPointer<vtkImageData>> images;
+  if (self->Shading == SHADING_TEXTURE)
+  {
+    if (!textureImage)
+    {
+      vtkErrorWithObjectMacro(self,
+        "SHADING_TEXTURE needs a texture vtkImageData on input port 1 "
+        "(SetInputConnection(1, ...) or SetInputData(1, image)).");
+      return false;
+    }
+    conversion.Texture = dicraster_vtk::ToCoreTexture(textureImage, conversion.Kernel);
+  }
+
+  dicraster_vtk::ConvertedScene& scene = out.Scene;
+  std::string error;
+  if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+  {
+    vtkSmartPointer<vtkCompositeDataIterator> it;
+    it.TakeReference(composite->NewIterator());
+    it->SkipEmptyNodesOn();
+    int leaf = 0;
+    for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+    {
+      const std::string name = LeafName(it);
+      auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
+      if (!ds)
+      {
+        vtkErrorWithObjectMacro(self, "The input's " << name << " is a "
+                                                     << it->GetCurrentDataObject()->GetClassName()
+                                                     << ", not a mesh.");
+        return false;
+      }
+      if (!dicraster_vtk::AppendLeaf(ds, leaf++, name, conversion, scene, error))
+      {
+        vtkErrorWithObjectMacro(self, << error);
+        return false;
+      }
+    }
+  }
+  else if (!dicraster_vtk::AppendLeaf(
+             vtkDataSet::SafeDownCast(input), 0, "the input", conversion, scene, error))
+  {
+    vtkErrorWithObjectMacro(self, << error);
+    return false;
+  }
+  return true;
+}
+
+dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared& prepared)
+{
+  // One update renders the frame for each camera in turn, one job at a time, and keeps every
+  // camera's image as a VTK image while the next is rendered and converted: the in-memory
+  // estimate of a one-frame scene with one job in flight, and one image more.
+  std::vector<dicraster::Camera> held = prepared.Cameras;
+  held.push_back(*std::max_element(held.begin(), held.end(), [](const auto& a, const auto& b) {
+    return static_cast<double>(a.width()) * a.height() < static_cast<double>(b.width()) * b.height();
+  }));
+  return dicraster::estimateMemory(prepared.Scene.Scene, held, prepared.Options, true, 1);
+}
+
+bool vtkDICRasterFilter::GetSensorModelEnabled()
+{
+  return dicraster_vtk::SensorModelEnabled(this);
+}
+
+vtkTypeInt64 vtkDICRasterFilter::EstimateMemory()
+{
+  this->EstimatedGeometryMemory = this->EstimatedFramesMemory = 0;
+  this->EstimatedPerThreadMemory = 0;
+  this->EstimatedThreads = 0;
+  if (this->GetNumberOfInputConnections(0) == 0)
+  {
+    vtkErrorMacro("EstimateMemory: no input on port 0.");
+    return -1;
+  }
+  // The mesh and texture as RequestData would see them; nothing is rendered.
+  for (int port = 0; port < 2; ++port)
+  {
+    if (this->GetNumberOfInputConnections(port) > 0)
+    {
+      int algorithmPort = 0;
+      this->GetInputAlgorithm(port, 0, algorithmPort)->Update(algorithmPort);
+    }
+  }
+  vtkDataObject* input = this->GetInputDataObject(0, 0);
+  if (!input)
+  {
+    vtkErrorMacro("EstimateMemory: the input has no data.");
+    return -1;
+  }
+  Prepared prepared;
   try
   {
-    if (this->Shading == SHADING_TEXTURE)
+    if (!Internals::Prepare(
+          this, input, vtkImageData::SafeDownCast(this->GetInputDataObject(1, 0)), prepared))
     {
-      if (!textureImage)
-      {
-        vtkErrorMacro("SHADING_TEXTURE needs a texture vtkImageData on input port 1 "
-                      "(SetInputConnection(1, ...) or SetInputData(1, image)).");
-        return 0;
-      }
-      conversion.Texture = dicraster_vtk::ToCoreTexture(textureImage, conversion.Kernel);
+      return -1;
     }
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< e.what());
+    return -1;
+  }
+  const dicraster::MemoryEstimate m = Internals::Estimate(prepared);
+  this->EstimatedGeometryMemory = static_cast<vtkTypeInt64>(m.geometry);
+  this->EstimatedFramesMemory = static_cast<vtkTypeInt64>(m.frames);
+  this->EstimatedPerThreadMemory = static_cast<vtkTypeInt64>(m.per_thread);
+  this->EstimatedThreads = static_cast<int>(m.threads);
+  return static_cast<vtkTypeInt64>(m.total);
+}
 
-    dicraster_vtk::ConvertedScene scene;
-    std::string error;
-    if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+int vtkDICRasterFilter::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkMultiBlockDataSet* output = vtkMultiBlockDataSet::GetData(outputVector, 0);
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
+  vtkImageData* textureImage = vtkImageData::GetData(inputVector[1], 0);
+  if (!output || !input)
+  {
+    vtkErrorMacro("Missing input or output.");
+    return 0;
+  }
+  output->Initialize();
+
+  std::vector<vtkSmartPointer<vtkImageData>> images;
+  Prepared prepared;
+  try
+  {
+    if (!Internals::Prepare(this, input, textureImage, prepared))
     {
-      vtkSmartPointer<vtkCompositeDataIterator> it;
-      it.TakeReference(composite->NewIterator());
-      it->SkipEmptyNodesOn();
-      int leaf = 0;
-      for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
-      {
-        const std::string name = LeafName(it);
-        auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
-        if (!ds)
-        {
-          vtkErrorMacro("The input's " << name << " is a "
-                                       << it->GetCurrentDataObject()->GetClassName()
-                                       << ", not a mesh.");
-          return 0;
-        }
-        if (!dicraster_vtk::AppendLeaf(ds, leaf++, name, conversion, scene, error))
-        {
-          vtkErrorMacro(<< error);
-          return 0;
-        }
-      }
-    }
-    else if (!dicraster_vtk::AppendLeaf(
-               vtkDataSet::SafeDownCast(input), 0, "the input", conversion, scene, error))
-    {
-      vtkErrorMacro(<< error);
       return 0;
     }
+    std::optional<dicraster::SensorModel> sensor;
+    std::string sensorError;
+    if (!dicraster_vtk::ToCoreSensorModel(this, sensor, sensorError))
+    {
+      vtkErrorMacro(<< sensorError);
+      return 0;
+    }
+    const int frame = dicraster_vtk::SensorFrame(inputVector[0]->GetInformationObject(0), input);
+    const dicraster_vtk::ConvertedScene& scene = prepared.Scene;
     if (scene.SkippedCells > 0)
     {
       vtkWarningMacro("Skipped " << scene.SkippedCells << " unsupported cell(s); the first: "
@@ -383,7 +489,22 @@ int vtkDICRasterFilter::RequestData(
     {
       vtkWarningMacro("The input has no cells to render; the images are background only.");
     }
+    if (this->MemoryBudget > 0)
+    {
+      const dicraster::MemoryEstimate m = Internals::Estimate(prepared);
+      if (m.total > static_cast<std::size_t>(this->MemoryBudget))
+      {
+        vtkErrorMacro("Rendering needs about "
+          << (m.total >> 20) << " MiB (" << m.total << " bytes: geometry " << m.geometry
+          << ", images " << m.frames << ", " << m.threads << " threads x " << m.per_thread
+          << "), over the MemoryBudget of " << (this->MemoryBudget >> 20) << " MiB ("
+          << this->MemoryBudget << " bytes).");
+        return 0;
+      }
+    }
 
+    const int cameraCount = static_cast<int>(prepared.Cameras.size());
+    const std::vector<std::string>& names = prepared.Names;
     for (int c = 0; c < cameraCount; ++c)
     {
       if (this->CheckAbort())
@@ -395,8 +516,13 @@ int vtkDICRasterFilter::RequestData(
         this->UpdateProgress((c + fraction) / cameraCount);
         return !this->CheckAbort();
       };
-      const dicraster::Renderer renderer(cameras[static_cast<std::size_t>(c)], options);
-      const dicraster::RenderResult result = renderer.render(scene.Scene, 0, progress);
+      const auto& camera = prepared.Cameras[static_cast<std::size_t>(c)];
+      const dicraster::Renderer renderer(camera, prepared.Options);
+      dicraster::RenderResult result = renderer.render(scene.Scene, 0, progress);
+      if (sensor)
+      {
+        dicraster_vtk::ApplySensorModel(*sensor, frame, c, result.image);
+      }
       const auto& report = result.report;
       if (report.elements > 0 && report.rasterised == 0)
       {
@@ -407,8 +533,7 @@ int vtkDICRasterFilter::RequestData(
                                    << report.off_sensor << ", degenerate: " << report.degenerate
                                    << ").");
       }
-      images.push_back(ToVTKImage(
-        result, scene, cameras[static_cast<std::size_t>(c)], this->OutputTruthArrays));
+      images.push_back(ToVTKImage(result, scene, camera, this->OutputTruthArrays));
     }
   }
   catch (const dicraster::Cancelled&)
@@ -424,6 +549,8 @@ int vtkDICRasterFilter::RequestData(
     return 0;
   }
 
+  const int cameraCount = static_cast<int>(prepared.Cameras.size());
+  const std::vector<std::string>& names = prepared.Names;
   // Filled only now, so that a failure above never leaves a half-filled output.
   output->SetNumberOfBlocks(static_cast<unsigned int>(cameraCount));
   for (int c = 0; c < cameraCount; ++c)
@@ -481,6 +608,8 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "OutputTruthArrays: " << (this->OutputTruthArrays ? "On" : "Off") << "\n";
   os << indent << "CullBackFaces: " << (this->CullBackFaces ? "On" : "Off") << "\n";
   os << indent << "SkipUnsupportedCells: " << (this->SkipUnsupportedCells ? "On" : "Off") << "\n";
+  os << indent << "MemoryBudget: " << this->MemoryBudget << "\n";
+  dicraster_vtk::PrintSensorModel(this, os, indent);
   os << indent << "NumberOfCameras: " << this->GetNumberOfCameras() << "\n";
   for (int i = 0; i < this->GetNumberOfCameras(); ++i)
   {

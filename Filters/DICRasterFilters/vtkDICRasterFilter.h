@@ -231,6 +231,86 @@ public:
   vtkBooleanMacro(SkipUnsupportedCells, bool);
   ///@}
 
+  ///@{
+  /**
+   * Refuse to render (an error, empty output) when EstimateMemory() exceeds this many bytes;
+   * 0 (default) = no limit.
+   */
+  vtkSetClampMacro(MemoryBudget, vtkTypeInt64, 0, VTK_TYPE_INT64_MAX);
+  vtkGetMacro(MemoryBudget, vtkTypeInt64);
+  ///@}
+
+  ///@{
+  /**
+   * Camera sensor model (Core's dicraster/sensor_model.hpp), applied to every camera's image
+   * after the resolve, per time step, in this order: a Gaussian point spread of
+   * SensorPSFSigma pixels (mirror edges); conversion to photo-electrons with the gain
+   * SensorElectronsPerUnit (electrons per rendered unit), or SensorFullWellElectrons /
+   * SensorInputFullScale (the rendered value that fills the well); Poisson shot noise
+   * (SensorShotNoise); saturation at SensorFullWellElectrons (0 = no limit); Gaussian read noise
+   * of SensorReadNoiseElectrons (standard deviation, electrons); back to rendered units, times
+   * SensorDNPerUnit plus SensorBlackLevel (grey levels); and with SensorBitDepth 8-16 rounding
+   * and clamping to [0, 2^bits - 1] (0 = no quantisation). Shot noise, read noise and a full well
+   * need a gain. Every stage is off by default (0, off, DN per unit 1), and with all of them off
+   * the filter does not touch the image: it stays the ideal one bit for bit. The truth arrays are
+   * never changed.
+   *
+   * Noise is seeded: camera c of frame f draws from Core's sensorSeed(SensorSeed, f, c), where f
+   * is the index of the rendered time in the input's TIME_STEPS (0 without time steps), so a
+   * sequence is reproducible image by image and rendering frames in another order, or only some
+   * of them, gives the same bits. A bad value (negative, non-finite, a bit depth of 1-7 or above
+   * 16, a missing or doubled gain) is an error naming the property, and no output.
+   */
+  vtkSetMacro(SensorPSFSigma, double);
+  vtkGetMacro(SensorPSFSigma, double);
+  vtkSetMacro(SensorElectronsPerUnit, double);
+  vtkGetMacro(SensorElectronsPerUnit, double);
+  vtkSetMacro(SensorInputFullScale, double);
+  vtkGetMacro(SensorInputFullScale, double);
+  vtkSetMacro(SensorFullWellElectrons, double);
+  vtkGetMacro(SensorFullWellElectrons, double);
+  vtkSetMacro(SensorShotNoise, bool);
+  vtkGetMacro(SensorShotNoise, bool);
+  vtkBooleanMacro(SensorShotNoise, bool);
+  vtkSetMacro(SensorReadNoiseElectrons, double);
+  vtkGetMacro(SensorReadNoiseElectrons, double);
+  vtkSetMacro(SensorDNPerUnit, double);
+  vtkGetMacro(SensorDNPerUnit, double);
+  vtkSetMacro(SensorBlackLevel, double);
+  vtkGetMacro(SensorBlackLevel, double);
+  vtkSetMacro(SensorBitDepth, int);
+  vtkGetMacro(SensorBitDepth, int);
+  vtkSetMacro(SensorSeed, vtkTypeInt64);
+  vtkGetMacro(SensorSeed, vtkTypeInt64);
+  ///@}
+
+  /**
+   * Whether any sensor stage is on (any Sensor* setting other than its default, SensorSeed
+   * aside): with none, the images are the ideal ones.
+   */
+  bool GetSensorModelEnabled();
+
+  /**
+   * Eq. 37's estimate (Core's dicraster::estimateMemory), in bytes, of the memory one update
+   * needs: the scene's arrays and one job's prepared geometry, every camera's image of the frame
+   * plus the one being converted (the largest; with the truth arrays when OutputTruthArrays is
+   * on), and NumberOfThreads workers' tile buffers. One update renders one frame, so a time sequence rendered update by update (as
+   * dicraster.render_sequence does) needs the same at any length. Brings the inputs up to date
+   * (without rendering) to see the mesh and texture; returns -1 with an error when they cannot be
+   * converted (the error RequestData would report). The parts are kept for the getters below.
+   */
+  vtkTypeInt64 EstimateMemory();
+  ///@{
+  /**
+   * The parts of the last EstimateMemory(): geometry (scene arrays + prepared elements and
+   * bins), frames (the images held), per-thread buffers, and the worker count they multiply.
+   */
+  vtkGetMacro(EstimatedGeometryMemory, vtkTypeInt64);
+  vtkGetMacro(EstimatedFramesMemory, vtkTypeInt64);
+  vtkGetMacro(EstimatedPerThreadMemory, vtkTypeInt64);
+  vtkGetMacro(EstimatedThreads, int);
+  ///@}
+
   /**
    * Accounts for the cameras' modification times.
    */
@@ -262,6 +342,21 @@ protected:
   bool OutputTruthArrays = false;
   bool CullBackFaces = false;
   bool SkipUnsupportedCells = false;
+  vtkTypeInt64 MemoryBudget = 0;
+  double SensorPSFSigma = 0.0;
+  double SensorElectronsPerUnit = 0.0;
+  double SensorInputFullScale = 0.0;
+  double SensorFullWellElectrons = 0.0;
+  bool SensorShotNoise = false;
+  double SensorReadNoiseElectrons = 0.0;
+  double SensorDNPerUnit = 1.0;
+  double SensorBlackLevel = 0.0;
+  int SensorBitDepth = 0;
+  vtkTypeInt64 SensorSeed = 0;
+  vtkTypeInt64 EstimatedGeometryMemory = 0;
+  vtkTypeInt64 EstimatedFramesMemory = 0;
+  vtkTypeInt64 EstimatedPerThreadMemory = 0;
+  int EstimatedThreads = 0;
 
 private:
   vtkDICRasterFilter(const vtkDICRasterFilter&) = delete;

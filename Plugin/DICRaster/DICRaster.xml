@@ -438,6 +438,80 @@
           failing.</Documentation>
       </IntVectorProperty>
 
+      <!-- Sensor (vtkDICRasterFilter's Sensor* properties, Core's sensor_model.hpp): applied to
+           each image after the resolve, in the order listed; every stage off by default, so the
+           images stay the ideal ones. -->
+      <DoubleVectorProperty name="SensorPSFSigma" command="SetSensorPSFSigma"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>Gaussian point spread (defocus, diffraction): standard deviation in
+          pixels, 0 = off. Mirror-reflected at the image edges.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SensorElectronsPerUnit" command="SetSensorElectronsPerUnit"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Gain: photo-electrons per unit of the rendered intensity (per grey level
+          of an 8-bit texture). Shot noise, read noise and a full well need a gain: this, or
+          Full Well with Input Full Scale. 0 = not set.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SensorInputFullScale" command="SetSensorInputFullScale"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Instead of the gain: the rendered intensity that fills the well (255 for
+          an 8-bit texture's white); the gain is then Full Well / Input Full Scale. 0 = not
+          set.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SensorFullWellElectrons" command="SetSensorFullWellElectrons"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Full-well capacity in electrons: brighter pixels saturate. 0 = no
+          limit.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="SensorShotNoise" command="SetSensorShotNoise"
+                         number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Poisson photon shot noise on the electron count (needs a
+          gain).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SensorReadNoiseElectrons"
+                            command="SetSensorReadNoiseElectrons" number_of_elements="1"
+                            default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Gaussian read noise, standard deviation in electrons (needs a gain).
+          0 = off.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SensorDNPerUnit" command="SetSensorDNPerUnit"
+                            number_of_elements="1" default_values="1">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Output grey levels (DN) per unit of rendered intensity, e.g. 4095 / 255
+          to put an 8-bit texture's range into 12 bits. Must be positive.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SensorBlackLevel" command="SetSensorBlackLevel"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Offset added to the output, in grey levels.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="SensorBitDepth" command="SetSensorBitDepth"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="None"/>
+          <Entry value="8" text="8-bit"/>
+          <Entry value="10" text="10-bit"/>
+          <Entry value="12" text="12-bit"/>
+          <Entry value="14" text="14-bit"/>
+          <Entry value="16" text="16-bit"/>
+        </EnumerationDomain>
+        <Documentation>ADC quantisation: grey levels rounded to integers and clamped to
+          [0, 2^bits - 1]. None keeps the values continuous (any of 8-16 bits can be set from
+          Python).</Documentation>
+      </IntVectorProperty>
+      <IdTypeVectorProperty name="SensorSeed" command="SetSensorSeed" number_of_elements="1"
+                            default_values="0">
+        <Documentation>Seed of the sensor noise (>= 0; ParaView 5.11 has no range domain for
+          64-bit integers, the filter refuses a negative seed). Camera c at time step f draws with Core's
+          sensorSeed(seed, f, c), so every image of a sequence is reproducible.</Documentation>
+      </IdTypeVectorProperty>
+
       <PropertyGroup label="Camera rig">
         <Property name="CameraRig"/>
         <Property name="CalibrationFile0"/>
@@ -496,6 +570,18 @@
         <Property name="OutputTruthArrays"/>
         <Property name="CullBackFaces"/>
         <Property name="SkipUnsupportedCells"/>
+      </PropertyGroup>
+      <PropertyGroup label="Sensor">
+        <Property name="SensorPSFSigma"/>
+        <Property name="SensorElectronsPerUnit"/>
+        <Property name="SensorInputFullScale"/>
+        <Property name="SensorFullWellElectrons"/>
+        <Property name="SensorShotNoise"/>
+        <Property name="SensorReadNoiseElectrons"/>
+        <Property name="SensorDNPerUnit"/>
+        <Property name="SensorBlackLevel"/>
+        <Property name="SensorBitDepth"/>
+        <Property name="SensorSeed"/>
       </PropertyGroup>
 
       <Hints>

@@ -143,6 +143,10 @@ CAMERA_DEFAULTS = {
     "SubSampling": 2, "NumberOfThreads": 0,
     "BackgroundValue": 0.0, "OutputTruthArrays": 0, "CullBackFaces": 0,
     "SkipUnsupportedCells": 0,
+    # Every sensor stage off (Core's SensorModel defaults): the images stay ideal.
+    "SensorPSFSigma": 0.0, "SensorElectronsPerUnit": 0.0, "SensorInputFullScale": 0.0,
+    "SensorFullWellElectrons": 0.0, "SensorShotNoise": 0, "SensorReadNoiseElectrons": 0.0,
+    "SensorDNPerUnit": 1.0, "SensorBlackLevel": 0.0, "SensorBitDepth": "None", "SensorSeed": 0,
 }
 SPECKLE_DEFAULTS = {
     "Dimensions": [512, 512], "SpeckleDiameter": 5.0, "SpeckleDiameterVariation": 0.25,
@@ -195,6 +199,9 @@ def test_groups():
         "Sampling": ["SubSampling", "NumberOfThreads"],
         "Output": ["BackgroundValue", "OutputTruthArrays", "CullBackFaces",
                    "SkipUnsupportedCells"],
+        "Sensor": ["SensorPSFSigma", "SensorElectronsPerUnit", "SensorInputFullScale",
+                   "SensorFullWellElectrons", "SensorShotNoise", "SensorReadNoiseElectrons",
+                   "SensorDNPerUnit", "SensorBlackLevel", "SensorBitDepth", "SensorSeed"],
     }
     proxy = servermanager.ProxyManager().GetPrototypeProxy("filters", "DICCameraImages")
     groups = {}
@@ -234,6 +241,8 @@ def test_enumerations():
             "Checkerboard": R.ANALYTIC_CHECKERBOARD, "Lambertian": R.ANALYTIC_LAMBERTIAN},
         "AnalyticDomain": {"Parent Coordinates": R.DOMAIN_PARENT,
                            "Texture Coordinates": R.DOMAIN_TEXTURE},
+        "SensorBitDepth": {"None": 0, "8-bit": 8, "10-bit": 10, "12-bit": 12, "14-bit": 14,
+                           "16-bit": 16},
     }
     for name, entries in expected.items():
         assert enumeration(f, name) == entries, (name, enumeration(f, name))
@@ -410,6 +419,50 @@ def test_bad_properties_fail_with_a_message():
     f.CameraRig = "Calibration Files"
     assert images_of(f).GetNumberOfBlocks() == 0
     assert any("CalibrationFile0 is not set" in m for m in errors), errors
+
+
+def test_sensor_properties():
+    """The Sensor group reaches the VTK object and the images: a flat field (constant analytic
+    shading 50) with shot noise at 4 e- per unit and 12-bit output has the Poisson variance
+    mean / gain in rendered units, i.e. (dn per unit)^2 * 50 / 4 in grey levels, integer levels
+    in [0, 4095], the same bits for the same seed; a bad value is an error naming it."""
+    f = DICCameraImages(Input=plate_source(), ImageSize=[W, H], SubSampling=1,  # noqa: F821
+                        AnalyticParameters=[50.0, 0, 0, 0, 0, 0])
+    ideal = as_sensor(images_of(f).GetBlock(0)).copy()
+    f.SensorShotNoise = 1
+    f.SensorElectronsPerUnit = 4.0
+    f.SensorDNPerUnit = 16.0
+    f.SensorBlackLevel = 100.0
+    f.SensorBitDepth = "12-bit"
+    f.SensorSeed = 11
+    image = as_sensor(images_of(f).GetBlock(0)).copy()
+    obj = f.GetClientSideObject()
+    assert (obj.GetSensorShotNoise(), obj.GetSensorElectronsPerUnit(), obj.GetSensorDNPerUnit(),
+            obj.GetSensorBlackLevel(), obj.GetSensorBitDepth(), obj.GetSensorSeed()) == \
+        (True, 4.0, 16.0, 100.0, 12, 11)
+    camera = obj.GetCamera(0)
+    inside = plate_mask(camera, grow=-2)
+    assert (image == np.round(image)).all() and image.min() >= 0 and image.max() <= 4095
+    assert (ideal[inside] == 50.0).all()
+    plate = image[inside]
+    # Poisson: mean 16 * 50 + 100 = 900 DN, variance 16^2 * 50 / 4 = 3200 DN^2; N > 40000
+    # pixels: the sample variance is within 3 % (> 4 standard errors).
+    assert abs(plate.mean() - 900.0) < 1.0, plate.mean()
+    assert abs(plate.var() / 3200.0 - 1.0) < 0.03, plate.var()
+    assert (image[~plate_mask(camera, grow=2)] == 100.0).all()  # background 0 -> black level
+    again = as_sensor(images_of(f).GetBlock(0))
+    f.SensorSeed = 12
+    other = as_sensor(images_of(f).GetBlock(0))
+    assert np.array_equal(again, image) and not np.array_equal(other, image)
+
+    errors = catch_errors(obj)
+    f.SensorReadNoiseElectrons = -1.0
+    assert images_of(f).GetNumberOfBlocks() == 0
+    assert any("SensorReadNoiseElectrons" in m for m in errors), errors
+    f.SensorReadNoiseElectrons = 0.0
+    f.SensorBitDepth = 7
+    assert images_of(f).GetNumberOfBlocks() == 0
+    assert any("SensorBitDepth" in m for m in errors), errors
 
 
 def test_view_camera_matches_render_view():

@@ -28,6 +28,11 @@ def dicraster_command():
     return exe
 
 
+def outputs(directory):
+    """The files of a render, less the record and manifest (tested in test_sequence_output.py)."""
+    return sorted(set(os.listdir(directory)) - {"dicraster-record.jsonl", "manifest.json"})
+
+
 def run(*args, cwd=None):
     return subprocess.run([dicraster_command(), *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=600)
@@ -204,7 +209,7 @@ def test_render_exodus_volume_mesh_stereo(exodus_file, tmp_path):
             "--threads", "2", "--out", out)
     assert r.returncode == 0, r.stderr
     assert "rendering" in r.stderr  # the progress bar
-    names = sorted(os.listdir(out))
+    names = outputs(out)
     assert names == sorted([f"cam{c}_{k:04d}.tiff" for c in (0, 1) for k in range(3)]
                            + ["cam0.yaml", "cam1.yaml"])
     frames = {}
@@ -261,8 +266,8 @@ def test_render_camera_files_texture_and_frames(exodus_file, tmp_path):
             "--camera", first / "cam0.yaml", "--camera", first / "cam1.yaml",
             "--frames", "0,2", "--format", "png", "--bit-depth", "16", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr
-    assert sorted(os.listdir(out)) == ["cam0.yaml", "cam0_0000.png", "cam0_0002.png",
-                                       "cam1.yaml", "cam1_0000.png", "cam1_0002.png"]
+    assert outputs(out) == ["cam0.yaml", "cam0_0000.png", "cam0_0002.png",
+                            "cam1.yaml", "cam1_0000.png", "cam1_0002.png"]
     a = decode(out / "cam1_0002.png")
     assert a.shape == (120, 160) and a.max() > 255  # 16-bit levels of an 8-bit texture (x 257)
     assert r.stderr == ""  # --quiet
@@ -332,6 +337,6 @@ def test_render_vtu_without_time_steps(tmp_path):
     r = run("render", "--input", mesh, "--speckle", "3px", "--stereo-angle", "30",
             "--image-size", "100x80", "--format", "bmp", "-q", "--out", tmp_path / "out")
     assert r.returncode == 0, r.stderr
-    assert sorted(os.listdir(tmp_path / "out")) == ["cam0.yaml", "cam0_0000.bmp", "cam1.yaml",
-                                                    "cam1_0000.bmp"]
+    assert outputs(tmp_path / "out") == ["cam0.yaml", "cam0_0000.bmp", "cam1.yaml",
+                                         "cam1_0000.bmp"]
     assert decode(tmp_path / "out" / "cam1_0000.bmp").shape[:2] == (80, 100)

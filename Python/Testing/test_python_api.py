@@ -346,7 +346,7 @@ def test_render_sequence_subset_and_pattern(tmp_path):
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(format="jpeg"), ValueError, "format"),
     (dict(format="bmp", bit_depth=16), ValueError, "8-bit"),
-    (dict(bit_depth=12), ValueError, "bit depth"),
+    (dict(bit_depth=7), ValueError, "bit depth"),
     (dict(scale=(1.0, 1.0)), ValueError, "scale"),
     (dict(name_pattern="{camera}.{ext}"), ValueError, "twice"),
     (dict(name_pattern="{nope}"), ValueError, "name_pattern"),

@@ -13,7 +13,8 @@ and the Python helpers built on them:
     stereo_rig(standoff, angle, ...)  two vtkDICCameras looking at a target
     render_sequence(source, cameras, out_dir, ...)
                                       every time step x camera to TIFF/PNG/BMP files plus one
-                                      OpenCV calibration YAML per camera
+                                      OpenCV calibration YAML per camera; sensor=SensorModel(...)
+                                      (or a dict) adds the camera's noise, blur and ADC
     read_mesh(path)                   a reader for .e/.exo/.ex2, .vtu, .vtp, .vtk, .pvd set up
                                       the way the filter needs it (reference points + displacement)
 
@@ -30,6 +31,7 @@ from .images import image_to_numpy, to_grey_levels
 from .readers import read_mesh, planar_texture_coordinates
 from .rig import stereo_rig
 from .render import render_sequence
+from .sensor import SensorModel
 
 __all__ = [
     "vtkDICCamera",
@@ -40,6 +42,7 @@ __all__ = [
     "to_grey_levels",
     "stereo_rig",
     "render_sequence",
+    "SensorModel",
     "read_mesh",
     "planar_texture_coordinates",
 ]

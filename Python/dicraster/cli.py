@@ -2,6 +2,7 @@
 import argparse
 import math
 import os
+import signal
 import sys
 import warnings
 
@@ -15,9 +16,23 @@ examples:
       --camera cam0.yaml --camera cam1.yaml --sub-sampling 2 --bit-depth 16 --out images/
 
 Output: <out>/<camera>_<frame>.<ext> for every frame and camera, and <out>/<camera>.yaml, the
-camera's calibration in OpenCV's cv::FileStorage layout. Grey levels: intensity I becomes
-floor(clamp((I - lo) / (hi - lo), 0, 1) * (2^bits - 1) + 1/2), with [lo, hi] = --scale, by default
-[0, full scale of the texture's type] (255 for an 8-bit texture, 65535 for 16-bit, 1 for float).
+camera's calibration in OpenCV's cv::FileStorage layout; with --truth <image>_u.tiff and _v.tiff,
+the displacement_px truth (32-bit float, pixels along columns and rows, NaN off the mesh). Grey
+levels: intensity I becomes floor(clamp((I - lo) / (hi - lo), 0, 1) * (2^bits - 1) + 1/2), with
+[lo, hi] = --scale, by default [0, full scale of the texture's type] (255 for an 8-bit texture,
+65535 for 16-bit, 1 for float).
+Sensor model (--shot-noise, --read-noise, --noise-gain, --full-well, --psf-sigma, --black-level):
+applied to each rendered image, then quantised to --bit-depth: with the ideal grey level
+G = I / hi * (2^bits - 1) (lo = 0), electrons e = gain * G (--noise-gain electrons per grey
+level, or --full-well filled at the brightest level), e ~ Poisson(e), e = min(e, full well),
+e += N(0, read noise^2), g = clamp(round(e / gain + black level), 0, 2^bits - 1); camera c of
+frame f draws with the seed sensorSeed(--noise-seed, f, c). Without these options the images
+are the ideal ones.
+Every file is written under a temporary name and renamed when complete, then listed (size,
+sha256) in <out>/dicraster-record.jsonl; a killed or interrupted run continues with --resume,
+which keeps every listed file that is intact. <out>/manifest.json, written when all is done,
+lists every file with its size and sha256, the software versions and the scene's parameters.
+Ctrl-C (or SIGTERM) stops at the next tile, keeping the finished files (exit 130 / 143).
 Exit status: 0 on success, 1 for bad input (the message says what), 2 for a usage error.
 """
 
@@ -65,6 +80,15 @@ def _scale(text):
     if len(values) not in (1, 2):
         raise argparse.ArgumentTypeError(f"expected HI or LO,HI, got {text!r}")
     return values[0] if len(values) == 1 else tuple(values)
+
+
+def _memory_size(text):
+    from .memory import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def parse_frames(spec, count):
@@ -174,17 +198,78 @@ def build_parser():
                    help="output directory (created if missing)")
     g.add_argument("--format", choices=["tiff", "png", "bmp"], default="tiff",
                    help="image file format (default tiff; bmp is 8-bit only)")
-    g.add_argument("--bit-depth", type=int, choices=[8, 16], default=8,
-                   help="grey-level bits per channel (default 8)")
+    g.add_argument("--bit-depth", type=int, choices=range(8, 17), default=8, metavar="BITS",
+                   help="grey-level bits per channel, 8-16 (default 8): 8-bit files for 8, "
+                        "16-bit files holding 0 ... 2^BITS - 1 (unshifted) for 9-16")
     g.add_argument("--scale", type=_scale, metavar="HI|LO,HI",
                    help="intensities mapped to the darkest and brightest grey level (default "
                         "0 and the texture type's full scale; see below)")
     g.add_argument("--name-pattern", default="{camera}_{frame:04d}.{ext}", metavar="PATTERN",
                    help="image file names, Python format fields camera, index, frame, time, ext "
                         "(default {camera}_{frame:04d}.{ext})")
+    g.add_argument("--truth", action="store_true",
+                   help="also write each image's displacement_px truth as <image>_u.tiff and "
+                        "_v.tiff (32-bit float, pixels, NaN off the mesh)")
+    g.add_argument("--resume", action="store_true",
+                   help="continue a killed or interrupted run into the same --out: files its "
+                        "record lists with an unchanged size and sha256 are kept, the rest are "
+                        "rendered (refused if the settings differ)")
+    g.add_argument("--memory-budget", type=_memory_size, metavar="SIZE",
+                   help="refuse (exit 1, before writing anything) when the memory estimate "
+                        "exceeds SIZE, e.g. 4G, 512M (binary units) or a byte count")
+    g.add_argument("--dry-run", action="store_true",
+                   help="print the job count and the memory estimate (geometry, frames, per "
+                        "thread, writing, total) and exit without rendering or writing")
     g.add_argument("--quiet", "-q", action="store_true",
                    help="no progress bar or summary")
+    g = r.add_argument_group(
+        "sensor model (camera noise and blur after rendering; each stage off unless given; the "
+        "ADC quantises to --bit-depth)")
+    g.add_argument("--psf-sigma", type=float, metavar="PX",
+                   help="Gaussian point spread (defocus, diffraction), standard deviation in "
+                        "pixels")
+    g.add_argument("--noise-gain", type=float, metavar="E",
+                   help="photo-electrons per grey level of the output files (e-/DN, the inverse "
+                        "of a data sheet's system gain K); --shot-noise and --read-noise need it "
+                        "or --full-well, which then fills at the brightest grey level")
+    g.add_argument("--full-well", type=float, metavar="E",
+                   help="full-well capacity in electrons: brighter pixels saturate")
+    g.add_argument("--shot-noise", action="store_true",
+                   help="Poisson photon shot noise on the electron count")
+    g.add_argument("--read-noise", type=float, metavar="E",
+                   help="Gaussian read noise, standard deviation in electrons")
+    g.add_argument("--black-level", type=float, metavar="DN",
+                   help="offset added to the grey levels (default 0)")
+    g.add_argument("--noise-seed", type=int, default=0, metavar="SEED",
+                   help="seed of the sensor noise (default 0); frame f of camera c draws with "
+                        "sensorSeed(SEED, f, c), so every file is reproducible")
     return parser
+
+
+# --option -> SensorModel field; each given one turns the sensor model on.
+SENSOR_OPTIONS = {"psf_sigma": "psf_sigma_px", "noise_gain": "electrons_per_dn",
+                  "full_well": "full_well_electrons", "read_noise": "read_noise_electrons",
+                  "black_level": "black_level"}
+
+
+def sensor_options(args):
+    """The SensorModel fields the sensor options give, or None when none is given."""
+    sensor = {}
+    for option, field in SENSOR_OPTIONS.items():
+        value = getattr(args, option)
+        if value is None:
+            continue
+        if not (math.isfinite(value) and value >= 0):
+            raise CLIError(f"--{option.replace('_', '-')} must be finite and >= 0, got {value}")
+        sensor[field] = value
+    if args.shot_noise:
+        sensor["shot_noise"] = True
+    if not sensor:
+        return None
+    if args.noise_seed < 0:
+        raise CLIError(f"--noise-seed must be >= 0, got {args.noise_seed}")
+    sensor["seed"] = args.noise_seed
+    return sensor
 
 
 def load_cameras(paths):
@@ -242,8 +327,8 @@ def stereo_cameras(args, points):
 
 
 def make_speckle(diameter, resolution, fill, seed, bit_depth):
-    """vtkDICSpeckleSource of `resolution` x `resolution` texture pixels, 8- or 16-bit like the
-    output files so that no grey levels are lost in between."""
+    """vtkDICSpeckleSource of `resolution` x `resolution` texture pixels, 8-bit for 8-bit output
+    files and 16-bit for deeper ones so that no grey levels are lost in between."""
     from . import vtkDICSpeckleSource
 
     if not 0.0 < fill < 1.0:
@@ -253,7 +338,7 @@ def make_speckle(diameter, resolution, fill, seed, bit_depth):
     source.SetSpeckleDiameter(diameter)
     source.SetFillFraction(fill)
     source.SetSeed(seed)
-    if bit_depth == 16:
+    if bit_depth > 8:
         source.SetOutputScalarTypeToUnsignedShort()
     else:
         source.SetOutputScalarTypeToUnsignedChar()
@@ -274,7 +359,7 @@ def auto_speckle_resolution(points, camera):
 
 def run_render(args):
     from . import readers
-    from .render import render_sequence
+    from .render import check_time_steps, render_sequence
     from .vtkerrors import ErrorCollector
     from vtkmodules.util import numpy_support
     from vtkmodules.vtkCommonDataModel import vtkDataSet
@@ -289,10 +374,12 @@ def run_render(args):
         raise CLIError("no cameras: give --camera FILE (repeatable) or --stereo-angle DEG")
     if args.texture is not None and not os.path.isfile(args.texture):
         raise CLIError(f"texture file not found: {args.texture}")
+    sensor = sensor_options(args)
     cameras = load_cameras(args.camera) if args.camera else None
 
     mesh = readers.read_mesh(args.input)
     steps = readers.time_steps_of(mesh)
+    check_time_steps(steps, args.input)
     frames = parse_frames(args.frames, len(steps))
     errors = ErrorCollector(mesh, getattr(mesh, "reader", None))
     mesh.UpdateTimeStep(steps[frames[0]]) if steps else mesh.Update()
@@ -336,16 +423,49 @@ def run_render(args):
     if args.interpolation:
         options["texture_interpolation"] = args.interpolation.replace("-", "_")
     times = [steps[f] for f in frames] if steps else None
-    written = render_sequence(source, cameras, args.out, time_steps=times,
-                              displacement=args.displacement, texture=texture,
-                              subsampling=args.sub_sampling, format=args.format,
-                              bit_depth=args.bit_depth, scale=args.scale,
-                              name_pattern=args.name_pattern, progress=not args.quiet,
-                              threads=args.threads, background=args.background, **options)
+    common = dict(displacement=args.displacement, texture=texture, subsampling=args.sub_sampling,
+                  bit_depth=args.bit_depth, truth=args.truth, threads=args.threads,
+                  background=args.background, **options)
+    if args.dry_run:
+        return dry_run(args, source, cameras, frames, common)
+    run_info = {"command": ["dicraster", *sys.argv[1:]], "mesh": os.path.abspath(args.input),
+                "cwd": os.getcwd()}
+    written = render_sequence(source, cameras, args.out, time_steps=times, format=args.format,
+                              scale=args.scale, name_pattern=args.name_pattern,
+                              progress=not args.quiet, resume=args.resume,
+                              memory_budget=args.memory_budget, run_info=run_info,
+                              sensor=sensor, **common)
     if not args.quiet:
-        images = len(written) - len(cameras)
-        print(f"dicraster: wrote {images} images ({len(frames)} frames x {len(cameras)} cameras) "
-              f"and {len(cameras)} calibration files to {args.out}", file=sys.stderr)
+        jobs = len(frames) * len(cameras)
+        images = written.rendered
+        note = f" ({jobs - images} already finished, kept)" if args.resume else ""
+        print(f"dicraster: wrote {images} images{note} ({len(frames)} frames x {len(cameras)} "
+              f"cameras){' with truth' if args.truth else ''}"
+              f"{' with the sensor model' if sensor else ''} and {len(cameras)} calibration "
+              f"files to {args.out}; manifest {written.manifest}", file=sys.stderr)
+    return 0
+
+
+def dry_run(args, source, cameras, frames, common):
+    """--dry-run: what the render would do and need, on stdout; nothing is written."""
+    from .memory import describe, format_bytes, over_budget_message
+    from .render import estimate_memory
+
+    parts = estimate_memory(source, cameras, **common)
+    sizes = ", ".join(f"{c.GetName()} {c.GetImageSize()[0]}x{c.GetImageSize()[1]}"
+                      for c in cameras)
+    print(f"dicraster: dry run, nothing rendered or written\n"
+          f"jobs: {len(frames) * len(cameras)} ({len(frames)} frames x {len(cameras)} "
+          f"cameras: {sizes}), sub-sampling {args.sub_sampling}, "
+          f"threads {parts['threads']}{', with truth' if args.truth else ''}\n"
+          "memory estimate (eq. 37 plus writing; frames are rendered and written one at a time, "
+          "so it does not grow with their number):")
+    print("\n".join(describe(parts)))
+    if args.memory_budget is not None:
+        if parts["total"] > args.memory_budget:
+            raise CLIError(over_budget_message(parts, args.memory_budget))
+        print(f"within the memory budget of {format_bytes(args.memory_budget)} "
+              f"({args.memory_budget} bytes)")
     return 0
 
 
@@ -363,9 +483,11 @@ def main(argv=None):
     try:
         if args.command == "render":
             return run_render(args)
-    except KeyboardInterrupt:
-        print("dicraster: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        # 128 + the signal: what a shell reports for a command the signal ended.
+        signum = getattr(e, "signum", signal.SIGINT)
+        print(f"dicraster: {e or 'interrupted'}", file=sys.stderr)
+        return 128 + int(signum)
     except (CLIError, ValueError, TypeError, OSError, RuntimeError, ImportError) as e:
         message = " ".join(str(e).split()) or type(e).__name__
         print(f"dicraster: error: {message}", file=sys.stderr)

@@ -77,18 +77,44 @@ def to_grey_levels(values, bit_depth=8, scale=None, full_scale=1.0):
         g = floor(clamp((I - lo) / (hi - lo), 0, 1) * M + 1/2)
 
     i.e. lo -> 0, hi -> M, linear in between, clamped outside, rounded to the nearest level (halves
-    up). Returns uint8 for bit_depth 8, uint16 for 16. Raises ValueError for a non-finite
-    intensity (which no grey level represents).
+    up). Returns uint8 for bit_depth 8, uint16 for 9 ... 16 (a 12-bit image holds 0 ... 4095 in
+    16-bit words, unshifted, as machine-vision cameras deliver it). Raises ValueError for a
+    non-finite intensity (which no grey level represents).
     """
-    if bit_depth not in (8, 16):
-        raise ValueError(f"bit depth must be 8 or 16, got {bit_depth!r}")
+    check_bit_depth(bit_depth)
     lo, hi = grey_range(scale, full_scale)
     values = np.asarray(values, dtype=np.float64)
     if not np.all(np.isfinite(values)):
         raise ValueError("image has non-finite intensities; no grey level represents them")
     top = float(2**bit_depth - 1)
-    g = np.floor(np.clip((values - lo) / (hi - lo), 0.0, 1.0) * top + 0.5)
+    # The formula step by step in one scratch array (the same roundings as the expression), so
+    # that a large image costs one temporary copy rather than several.
+    g = np.subtract(values, lo)
+    np.divide(g, hi - lo, out=g)
+    np.clip(g, 0.0, 1.0, out=g)
+    np.multiply(g, top, out=g)
+    np.add(g, 0.5, out=g)
+    np.floor(g, out=g)
     return g.astype(np.uint8 if bit_depth == 8 else np.uint16)
+
+
+def check_bit_depth(bit_depth):
+    if isinstance(bit_depth, bool) or not isinstance(bit_depth, (int, np.integer)) \
+            or not 8 <= bit_depth <= 16:
+        raise ValueError(f"bit depth must be an integer 8 ... 16, got {bit_depth!r}")
+
+
+def dn_to_grey(values, bit_depth):
+    """The sensor model's output (grey levels already rounded and clamped to [0, 2^bit_depth -
+    1] by Core's ADC stage) as uint8 (8 bits) or uint16 (9 ... 16); raises ValueError for a
+    value that is not such a level."""
+    check_bit_depth(bit_depth)
+    values = np.asarray(values, dtype=np.float64)
+    top = 2**bit_depth - 1
+    if values.size and not (np.all(values == np.floor(values)) and values.min() >= 0
+                            and values.max() <= top):
+        raise ValueError(f"the sensor model's output is not {bit_depth}-bit grey levels")
+    return values.astype(np.uint8 if bit_depth == 8 else np.uint16)
 
 
 def _writer(fmt, dtype, channels):
@@ -147,6 +173,34 @@ def write_image(path, grey, fmt):
         writer.Write()
         if writer.GetErrorCode() != 0 or not os.path.isfile(tmp):
             raise OSError(f"cannot write {path} (VTK error code {writer.GetErrorCode()})")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def write_float_tiff(path, values):
+    """Writes a (h, w) array (row 0 = top) as a 32-bit float, Deflate-compressed single-channel
+    TIFF (what DIC codes, OpenCV's IMREAD_UNCHANGED, MATLAB and ImageJ read), through a
+    temporary name like write_image."""
+    from vtkmodules.vtkIOImage import vtkTIFFWriter
+    from .readers import captured_stderr
+
+    values = np.asarray(values)
+    if values.ndim != 2:
+        raise ValueError(f"write_float_tiff needs a (h, w) array, got shape {values.shape}")
+    writer = vtkTIFFWriter()
+    writer.SetCompressionToDeflate()
+    tmp = temporary_name(path)
+    writer.SetFileName(tmp)
+    writer.SetInputData(numpy_to_image(values.astype(np.float32)))
+    lines = []
+    try:
+        with captured_stderr(lines):  # libtiff warns that VTK's Deflate tag is the legacy one
+            writer.Write()
+        if writer.GetErrorCode() != 0 or not os.path.isfile(tmp):
+            raise OSError(f"cannot write {path}: {' '.join(lines) or 'VTK error'}")
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -1,14 +1,19 @@
-"""render_sequence: every time step x camera of a mesh to image files plus calibration files."""
+"""render_sequence: every time step x camera of a mesh to image files plus calibration files,
+resumable, interruptible and with a manifest (manifest.py); estimate_memory: what it needs."""
 import math
 import os
+import warnings
 
 from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData, vtkMultiBlockDataSet
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 
 from .DICRasterFilters import vtkDICCamera, vtkDICRasterFilter
-from .images import EXTENSIONS, FORMATS, full_scale_of, grey_range, image_to_numpy, \
-    to_grey_levels, write_image
-from .progress import progress_bar
+from . import manifest as mf
+from . import memory
+from . import sensor as sm
+from .images import EXTENSIONS, FORMATS, check_bit_depth, dn_to_grey, full_scale_of, \
+    grey_range, image_to_numpy, temporary_name, to_grey_levels, write_float_tiff, write_image
+from .progress import InterruptGuard, progress_bar
 from .readers import time_steps_of
 from .vtkerrors import ErrorCollector, VTKError
 
@@ -116,55 +121,34 @@ def frame_numbers(all_steps, steps):
     return numbers
 
 
-def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None, texture=None,
-                    subsampling=2, format="tiff", bit_depth=8, scale=None,
-                    name_pattern="{camera}_{frame:04d}.{ext}", progress=True, **filter_options):
-    """Renders every time step x camera of `source` with vtkDICRasterFilter into image files.
+class RenderedFiles(list):
+    """render_sequence's list of paths, with `kept`: the names a resumed run found finished (and
+    did not render again), `manifest`: the manifest's path (None without one), and `rendered`:
+    how many frame-camera jobs this run rendered."""
 
-    source       a VTK algorithm (a reader: its TIME_STEPS are rendered) or a mesh data object.
-    cameras      vtkDICCamera or a sequence of them.
-    out_dir      created if missing.
-    time_steps   times to render; None = all of the source's TIME_STEPS (one image per camera
-                 when it has none).
-    displacement name of the 3-component point array of displacements (None = undeformed).
-    texture      None, a vtkImageData, an algorithm producing one (vtkDICSpeckleSource) or an
-                 image file path; given, the shading is SHADING_TEXTURE unless filter_options
-                 says otherwise.
-    format       "tiff", "png" or "bmp" (BMP is 8-bit only), written with VTK's writers.
-    bit_depth    8 or 16.
-    scale        how intensities become grey levels: with M = 2**bit_depth - 1,
-                     g = floor(clamp((I - lo) / (hi - lo), 0, 1) * M + 1/2)
-                 where (lo, hi) = (0, full scale) for scale=None, (0, scale) for a number, or the
-                 pair given. The full scale is the maximum of the texture's scalar type for an
-                 integer texture (255 for 8-bit, 65535 for 16-bit) and 1.0 for a float texture or
-                 nodal/analytic shading. So an 8-bit texture keeps its grey levels in an 8-bit
-                 file and is multiplied by 65535/255 = 257 in a 16-bit one.
-    name_pattern file name per image; fields camera (name), index (camera index), frame (frame
-                 number, see frame_numbers), time, ext ("tiff", "png", "bmp").
-    progress     a progress bar on stderr (tqdm when installed).
-    filter_options  further vtkDICRasterFilter settings, e.g. threads=4, background=0.0,
-                 shading="analytic", texture_interpolation="linear" (see apply_filter_option).
+    def __init__(self, paths, kept, manifest, rendered):
+        super().__init__(paths)
+        self.kept = kept
+        self.manifest = manifest
+        self.rendered = rendered
 
-    Each camera's calibration is written beside the images as <camera>.yaml
-    (vtkDICCamera.WriteOpenCVFile, cv::FileStorage layout). Every file is written under a
-    temporary name and renamed when complete. Returns the paths written: the calibration files,
-    then the images in frame-major order. Raises ValueError/TypeError for bad arguments and
-    VTKError when VTK reports an error while reading or rendering.
-    """
+
+class MemoryBudgetError(ValueError):
+    """The render would need more memory than the budget allows, even streamed to disk."""
+
+
+def _camera_list(cameras):
     if isinstance(cameras, vtkDICCamera):
         cameras = [cameras]
     cameras = list(cameras)
     if not cameras or not all(isinstance(c, vtkDICCamera) for c in cameras):
         raise TypeError("cameras must be one or more vtkDICCamera")
-    fmt = FORMATS.get(str(format).lower())
-    if fmt is None:
-        raise ValueError(f"unknown image format {format!r} (tiff, png or bmp)")
-    if bit_depth not in (8, 16):
-        raise ValueError(f"bit depth must be 8 or 16, got {bit_depth!r}")
-    if fmt == "bmp" and bit_depth != 8:
-        raise ValueError("BMP files are 8-bit: use tiff or png for 16 bits")
-    names = camera_names(cameras)
+    return cameras
 
+
+def _setup(source, cameras, displacement, texture, subsampling, truth, filter_options):
+    """vtkDICRasterFilter set up for a render: (filter, its ErrorCollector, the source as an
+    algorithm or a data object, the texture's full scale, the texture image)."""
     filt = vtkDICRasterFilter()
     errors = ErrorCollector(filt)
     algorithm, data = _as_algorithm(source, "source")
@@ -174,7 +158,7 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
         errors.watch(getattr(algorithm, "reader", None))
     else:
         filt.SetInputData(0, data)
-    full_scale = 1.0
+    full_scale, tex_img = 1.0, None
     if texture is not None:
         if isinstance(texture, (str, os.PathLike)):
             texture = read_texture(texture)
@@ -192,23 +176,220 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
         full_scale = full_scale_of(tex_img.GetScalarType())
         if "shading" not in filter_options:
             filt.SetShading(filt.SHADING_TEXTURE)
-    grey_range(scale, full_scale)  # validates `scale` before any rendering
     filt.SetSubSampling(int(subsampling))
     if displacement:
         filt.SetDisplacementArrayName(displacement)
+    filt.SetOutputTruthArrays(bool(truth))
     for key, value in filter_options.items():
         apply_filter_option(filt, key, value)
     for cam in cameras:
         filt.AddCamera(cam)
+    return filt, errors, algorithm, data, full_scale, tex_img
+
+
+def _estimate(filt, errors, cameras, bit_depth, truth):
+    errors.clear()
+    try:
+        parts = memory.estimate(filt, cameras, bit_depth, truth)
+    except RuntimeError:
+        errors.raise_if_any("estimating the memory")
+        raise
+    errors.raise_if_any("estimating the memory")
+    return parts
+
+
+def estimate_memory(source, cameras, displacement=None, texture=None, subsampling=2,
+                    bit_depth=8, truth=False, **filter_options):
+    """The memory render_sequence with the same arguments needs, in bytes: a dict with geometry
+    (the scene's arrays and one job's prepared elements and bins), frames (the images of one
+    frame the filter holds), per_thread and threads (the workers' tile buffers), writing (what
+    render_sequence holds while writing an image) and total, the sum (per_thread times
+    threads). vtkDICRasterFilter.EstimateMemory (eq. 37, Core's estimateMemory) gives all but
+    writing. A sequence is rendered and written frame by frame, so this holds for any number of
+    frames. Reads the source (not rendering anything); raises like render_sequence."""
+    cameras = _camera_list(cameras)
+    filt, errors, *_ = _setup(source, cameras, displacement, texture, subsampling, truth,
+                              filter_options)
+    try:
+        return _estimate(filt, errors, cameras, bit_depth, truth)
+    finally:
+        errors.close()
+
+
+def _budget_bytes(budget):
+    if isinstance(budget, str):
+        return memory.parse_size(budget)
+    if not isinstance(budget, (int, float)) or not budget >= 1:
+        raise ValueError(f"memory_budget must be a positive number of bytes or a size like "
+                         f"'4G', got {budget!r}")
+    return int(budget)
+
+
+def _write_calibration(cam, path):
+    tmp = temporary_name(path)
+    try:
+        if not cam.WriteOpenCVFile(tmp):
+            raise ValueError(f"camera {cam.GetName()}: {cam.GetLastError()}")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def _render_frame(filt, errors, guard, frame, t, cameras, progress_note):
+    """Updates the filter for time t; its output, one image per camera. An interrupt during the
+    render (the filter aborted) raises Interrupted, without the filter's warning about it."""
+    errors.clear()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ok = filt.UpdateTimeStep(t) if t is not None else filt.Update()
+    guard.check(progress_note())
+    for w in caught:
+        warnings.warn(w.message, w.category, stacklevel=3)
+    errors.raise_if_any(f"frame {frame}" + ("" if t is None else f" (time {t:g})"))
+    output = filt.GetOutputDataObject(0)
+    if (ok == 0 and t is not None) or not isinstance(output, vtkMultiBlockDataSet) \
+            or output.GetNumberOfBlocks() != cameras:
+        raise VTKError(f"frame {frame}: vtkDICRasterFilter produced no images")
+    return output
+
+
+def _write_job(img, job, record, out_dir, fields, fmt, bit_depth, scale, full_scale, sensor):
+    """Writes and records the files of one frame and camera that are not finished yet: the
+    image, then the truth's u and v planes. With a sensor model the filter's output already is
+    the file's grey levels (its ADC stage)."""
+    if not isinstance(img, vtkImageData):
+        raise VTKError(f"frame {fields['frame']}: no image for camera {fields['camera']}")
+    file, *truth_files = job
+    if not record.done(file):
+        values = image_to_numpy(img, "intensity")
+        grey = dn_to_grey(values, bit_depth) if sensor else \
+            to_grey_levels(values, bit_depth, scale, full_scale)
+        del values
+        record.add(write_image(os.path.join(out_dir, file), grey, fmt), kind="image", **fields)
+        del grey
+    if truth_files:
+        d = image_to_numpy(img, "displacement_px")
+        for c, tfile in enumerate(truth_files):
+            if not record.done(tfile):
+                path = write_float_tiff(os.path.join(out_dir, tfile), d[..., c])
+                record.add(path, kind="truth", component="uv"[c], **fields)
+
+
+def check_time_steps(steps, what):
+    """Raises ValueError unless the time steps are finite and distinct: frames are numbered by
+    them, and a truncated Exodus file reads its missing times as 0."""
+    bad = [t for t in steps if not math.isfinite(t)]
+    repeated = sorted({t for t in steps if steps.count(t) > 1})
+    if bad or repeated:
+        detail = f"time {bad[0]}" if bad else \
+            f"time {repeated[0]:g} appears {steps.count(repeated[0])} times"
+        raise ValueError(f"{what}: the time steps are not distinct finite values ({len(steps)} "
+                         f"steps, {detail}); is the file truncated or corrupt?")
+
+
+def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None, texture=None,
+                    subsampling=2, format="tiff", bit_depth=None, scale=None,
+                    name_pattern="{camera}_{frame:04d}.{ext}", progress=True, resume=False,
+                    truth=False, manifest=True, memory_budget=None, run_info=None, sensor=None,
+                    **filter_options):
+    """Renders every time step x camera of `source` with vtkDICRasterFilter into image files.
+
+    source       a VTK algorithm (a reader: its TIME_STEPS are rendered) or a mesh data object.
+    cameras      vtkDICCamera or a sequence of them.
+    out_dir      created if missing.
+    time_steps   times to render; None = all of the source's TIME_STEPS (one image per camera
+                 when it has none).
+    displacement name of the 3-component point array of displacements (None = undeformed).
+    texture      None, a vtkImageData, an algorithm producing one (vtkDICSpeckleSource) or an
+                 image file path; given, the shading is SHADING_TEXTURE unless filter_options
+                 says otherwise.
+    format       "tiff", "png" or "bmp" (BMP is 8-bit only), written with VTK's writers.
+    bit_depth    grey-level bits, 8 ... 16 (default: the sensor's bit_depth, else 8): 8-bit
+                 files for 8, 16-bit files holding 0 ... 2**bit_depth - 1 (unshifted) above.
+    scale        how intensities become grey levels: with M = 2**bit_depth - 1,
+                     g = floor(clamp((I - lo) / (hi - lo), 0, 1) * M + 1/2)
+                 where (lo, hi) = (0, full scale) for scale=None, (0, scale) for a number, or the
+                 pair given. The full scale is the maximum of the texture's scalar type for an
+                 integer texture (255 for 8-bit, 65535 for 16-bit) and 1.0 for a float texture or
+                 nodal/analytic shading. So an 8-bit texture keeps its grey levels in an 8-bit
+                 file and is multiplied by 65535/255 = 257 in a 16-bit one.
+    name_pattern file name per image; fields camera (name), index (camera index), frame (frame
+                 number, see frame_numbers), time, ext ("tiff", "png", "bmp").
+    progress     a progress bar on stderr (tqdm when installed).
+    resume       keep the files a previous run into `out_dir` finished: every file its record
+                 (manifest.RECORD) lists with the size and sha256 it still has is not rendered
+                 again; anything else is. Refused (ValueError) when the record was made with
+                 other settings (cameras, mesh, texture, options, format, names).
+    truth        also write the filter's displacement_px truth (project(x now) - project(x at
+                 the reference) of the material point each pixel sees, pixels, NaN off the mesh)
+                 as two 32-bit float TIFFs beside each image, <image stem>_u.tiff (along image
+                 columns) and _v.tiff (along rows), row 0 = top.
+    manifest     write manifest.json (manifest.MANIFEST) when every file is finished.
+    memory_budget  bytes (or a size like "4G"): refuse (MemoryBudgetError) before writing
+                 anything when estimate_memory exceeds it.
+    run_info     JSON values added to the manifest's scene as "run" (the command line, ...).
+    sensor       None (ideal images), or a camera sensor model: a dicraster.SensorModel or a
+                 dict of its fields (psf_sigma_px, electrons_per_unit, input_full_scale,
+                 full_well_electrons, shot_noise, read_noise_electrons, dn_per_unit,
+                 black_level, bit_depth, seed; sensor.py), applied by the filter after the
+                 resolve and quantised to the file's bit depth. Without dn_per_unit the grey
+                 levels are those `scale` gives (plus black_level), with the noise; camera c of
+                 frame f gets the seed sensorSeed(seed, f, c), so files are reproducible one by
+                 one. Recorded in the record's fingerprint and the manifest.
+    filter_options  further vtkDICRasterFilter settings, e.g. threads=4, background=0.0,
+                 shading="analytic", texture_interpolation="linear" (see apply_filter_option).
+
+    Each camera's calibration is written beside the images as <camera>.yaml
+    (vtkDICCamera.WriteOpenCVFile, cv::FileStorage layout). Every file is written under a
+    temporary name and renamed when complete, then recorded (name, size, sha256) in the record;
+    temporaries a killed run left are removed. The frames are rendered and written one at a
+    time, so memory does not grow with their number. SIGINT (Ctrl-C) and SIGTERM stop the
+    render at its next tile (progress.InterruptGuard), keep what is finished and raise
+    progress.Interrupted (a KeyboardInterrupt). Returns the run's files: the calibration files,
+    then per frame and camera the image (and its truth files), frame-major. Raises
+    ValueError/TypeError for bad arguments and VTKError when VTK reports an error while reading
+    or rendering.
+    """
+    cameras = _camera_list(cameras)
+    fmt = FORMATS.get(str(format).lower())
+    if fmt is None:
+        raise ValueError(f"unknown image format {format!r} (tiff, png or bmp)")
+    model = sm.as_sensor_model(sensor)
+    if model is not None and model.bit_depth is not None:
+        if bit_depth is not None and bit_depth != model.bit_depth:
+            raise ValueError(f"bit depth {bit_depth} and the sensor's bit_depth "
+                             f"{model.bit_depth} differ")
+        bit_depth = model.bit_depth
+    bit_depth = 8 if bit_depth is None else bit_depth
+    check_bit_depth(bit_depth)
+    if fmt == "bmp" and bit_depth != 8:
+        raise ValueError("BMP files are 8-bit: use tiff or png for 16 bits")
+    budget = None if memory_budget is None else _budget_bytes(memory_budget)
+    names = camera_names(cameras)
+
+    filt, errors, algorithm, data, full_scale, tex_img = _setup(
+        source, cameras, displacement, texture, subsampling, truth, filter_options)
+    lo_hi = grey_range(scale, full_scale)  # validates `scale` before any rendering
+    sensor_values = None
+    if model is not None:
+        if model.dn_per_unit is not None and scale is not None:
+            raise ValueError("give the sensor's dn_per_unit or scale, not both: with "
+                             "dn_per_unit the sensor model maps intensities to grey levels")
+        sensor_values = sm.resolve(model, bit_depth, lo_hi)
+        sm.configure(filt, sensor_values)
 
     all_steps = time_steps_of(filt) if algorithm is not None else []
     errors.raise_if_any("reading the input")
+    check_time_steps(all_steps, "the source")
     steps = list(all_steps) if time_steps is None else [float(t) for t in time_steps]
     if not steps:
         steps = [None]
     frames = frame_numbers(all_steps, steps)
     ext = EXTENSIONS[fmt]
-    files = {}
+    jobs = {}  # (frame, t, camera index) -> the job's file names: the image, then truth u, v
+    used = {f"{n}.yaml" for n in names} | {mf.RECORD, mf.MANIFEST}
     for frame, t in zip(frames, steps):
         for index, name in enumerate(names):
             try:
@@ -216,35 +397,89 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
                                            time=0.0 if t is None else t, ext=ext)
             except (KeyError, IndexError, ValueError) as e:
                 raise ValueError(f"bad name_pattern {name_pattern!r}: {e}") from None
-            if file in files.values():
-                raise ValueError(f"name_pattern {name_pattern!r} gives {file} twice")
-            files[(frame, t, index)] = file
+            if os.path.basename(file) != file or file in (".", ".."):
+                raise ValueError(f"name_pattern {name_pattern!r} gives {file!r}, not a file name")
+            stem = os.path.splitext(file)[0]
+            job = [file] + ([f"{stem}_u.tiff", f"{stem}_v.tiff"] if truth else [])
+            for f in job:
+                if f in used:
+                    raise ValueError(f"name_pattern {name_pattern!r} gives {f} twice")
+                used.add(f)
+            jobs[(frame, t, index)] = job
+
+    if budget is not None:
+        parts = _estimate(filt, errors, cameras, bit_depth, truth)
+        if parts["total"] > budget:
+            raise MemoryBudgetError(memory.over_budget_message(parts, budget))
+
+    calibrations = [f"{n}.yaml" for n in names]
+    outputs = calibrations + [f for job in jobs.values() for f in job]
+    fingerprint = {
+        "source": mf.source_description(algorithm, data), "time_steps": list(all_steps),
+        "cameras": [{"name": n, **mf.camera_parameters(c)} for n, c in zip(names, cameras)],
+        "texture": mf.texture_description(tex_img), "filter": mf.filter_settings(filt),
+        "format": fmt, "bit_depth": bit_depth, "scale": list(lo_hi),
+        "name_pattern": name_pattern, "truth": bool(truth)}
+    if sensor_values is not None:  # absent without one, so that older records still resume
+        fingerprint["sensor"] = mf.sensor_settings(filt)
 
     os.makedirs(out_dir, exist_ok=True)
-    written = []
-    for cam, name in zip(cameras, names):
-        path = os.path.join(out_dir, f"{name}.yaml")
-        if not cam.WriteOpenCVFile(path):
-            raise ValueError(f"camera {name}: {cam.GetLastError()}")
-        written.append(path)
+    out_dir = os.fspath(out_dir)
+    with mf.OutputRecord(out_dir, fingerprint, resume) as record, InterruptGuard() as guard:
+        record.remove_stale_temporaries(outputs + [mf.RECORD, mf.MANIFEST])
+        mf.remove_manifest(out_dir)  # present only while it describes a complete run
+        for cam, name, file in zip(cameras, names, calibrations):
+            if not record.done(file):
+                path = _write_calibration(cam, os.path.join(out_dir, file))
+                record.add(path, write=False, kind="calibration", camera=name)
+        finished = sum(all(record.done(f) for f in job) for job in jobs.values())
+        total, kept_jobs = len(jobs), finished
 
-    with progress_bar(len(steps) * len(cameras), "rendering", enabled=progress) as bar:
-        for frame, t in zip(frames, steps):
-            errors.clear()
-            ok = filt.UpdateTimeStep(t) if t is not None else filt.Update()
-            errors.raise_if_any(f"frame {frame}" + ("" if t is None else f" (time {t:g})"))
-            output = filt.GetOutputDataObject(0)
-            if (ok == 0 and t is not None) or not isinstance(output, vtkMultiBlockDataSet) \
-                    or output.GetNumberOfBlocks() != len(cameras):
-                raise VTKError(f"frame {frame}: vtkDICRasterFilter produced no images")
-            for index, name in enumerate(names):
-                img = output.GetBlock(index)
-                if not isinstance(img, vtkImageData):
-                    raise VTKError(f"frame {frame}: no image for camera {name}")
-                grey = to_grey_levels(image_to_numpy(img, "intensity"), bit_depth, scale,
-                                      full_scale)
-                path = os.path.join(out_dir, files[(frame, t, index)])
-                written.append(write_image(path, grey, fmt))
-                bar.update(1)
-    errors.close()
-    return written
+        def progress_note():
+            if finished == 0:
+                return f"none of the {total} images was finished"
+            return (f"{finished} of {total} images finished (listed in {record.path}; resume "
+                    "to render the rest)")
+
+        observer = guard.watch(filt)
+        try:
+            with progress_bar(total, "rendering", enabled=progress) as bar:
+                bar.update(finished)
+                for frame, t in zip(frames, steps):
+                    pending = [i for i in range(len(cameras))
+                               if not all(record.done(f) for f in jobs[(frame, t, i)])]
+                    if not pending:
+                        continue
+                    guard.check(progress_note())
+                    output = _render_frame(filt, errors, guard, frame, t, len(cameras),
+                                           progress_note)
+                    for index in pending:
+                        _write_job(output.GetBlock(index), jobs[(frame, t, index)], record,
+                                   out_dir, dict(frame=frame, time=t, camera=names[index]),
+                                   fmt, bit_depth, scale, full_scale, sensor_values)
+                        finished += 1
+                        bar.update(1)
+                        guard.check(progress_note())
+                    del output  # the filter's next update frees the frame's images
+        finally:
+            filt.RemoveObserver(observer)
+            errors.close()
+        if manifest:
+            scene = {
+                "source": fingerprint["source"], "displacement": displacement,
+                "time_steps": list(all_steps), "frames": frames, "times": steps,
+                "cameras": [{"name": n, "calibration": f"{n}.yaml", **mf.camera_parameters(c)}
+                            for n, c in zip(names, cameras)],
+                "texture": fingerprint["texture"],
+                "options": {"format": fmt, "bit_depth": bit_depth, "scale": list(lo_hi),
+                            "name_pattern": name_pattern, "truth": bool(truth),
+                            "subsampling": filt.GetSubSampling(),
+                            "threads": filt.GetNumberOfThreads(),
+                            "filter": fingerprint["filter"],
+                            "sensor": fingerprint.get("sensor")},
+                "run": run_info}
+            mf.write_manifest(out_dir, outputs, scene, record.entries)
+        kept = sorted(record.found & set(outputs))
+    return RenderedFiles([os.path.join(out_dir, f) for f in outputs], kept,
+                         os.path.join(out_dir, mf.MANIFEST) if manifest else None,
+                         finished - kept_jobs)

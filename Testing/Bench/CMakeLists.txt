@@ -2,7 +2,8 @@
 # OpenCV imgcodecs writes Benchmark 4's 8-bit images (cv::imwrite) and reads them back.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 add_executable(dicraster-bench dicraster_bench.cpp bench_raster.cpp bench_geometry.cpp bench_ablation.cpp
-               bench_dic.cpp bench_roofline.cpp bench_riley.cpp bench_report.cpp)
+               bench_dic.cpp bench_roofline.cpp bench_riley.cpp bench_report.cpp
+               bench_accuracy.cpp)
 target_link_libraries(dicraster-bench PRIVATE DICRaster::Core opencv_core opencv_imgcodecs)
 target_include_directories(dicraster-bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Rows are built with designated initializers that leave the rest defaulted on purpose.

@@ -71,6 +71,15 @@ bool writeJson(const std::string& path, const std::string& command);
 void exportForRiley(const Options& o, const std::string& case_name, const std::string& benchmark, const Mesh& mesh,
                     const Camera& camera, const Image& ours, const Stats& ours_total, const Stats& ours_raster);
 int runRileyComparison(const Options& o);
+// The pieces exportForRiley is made of, for benchmarks that use riley's images themselves
+// (bench_accuracy.cpp): a venv with riley exists; one case directory (scene.json at `subsampling`,
+// the mesh, its shader, our image as ours.npy), false after a note for a camera riley cannot model;
+// riley_bench.py over case directories, appending to `results` (its exit status).
+bool rileyAvailable(const Options& o);
+bool writeRileyCase(const std::string& case_dir, const std::string& case_name, const std::string& benchmark,
+                    const Mesh& mesh, const Camera& camera, const Image& ours, int subsampling);
+int runRileyScript(const Options& o, const std::vector<std::string>& case_dirs, const std::string& results, int runs,
+                   const std::string& extra_args = "");
 
 // The paper's common set-up for Benchmarks 1-3 (sec. 5.1): 1600 x 1000 sensor, 5.3 um pixels,
 // 50 mm lens, principal point at the centre.

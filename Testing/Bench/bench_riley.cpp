@@ -92,21 +92,18 @@ const char* rileyMeshType(ElementType t) {
 
 }  // namespace
 
-void exportForRiley(const Options& o, const std::string& case_name, const std::string& benchmark, const Mesh& mesh,
-                    const Camera& camera, const Image& ours, const Stats& ours_total, const Stats& ours_raster) {
-    if (!fs::exists(rileyPython(o)) || !failure().empty()) return;  // runRileyComparison says why
+bool rileyAvailable(const Options& o) { return fs::exists(rileyPython(o)); }
+
+bool writeRileyCase(const std::string& case_dir, const std::string& case_name, const std::string& benchmark,
+                    const Mesh& mesh, const Camera& camera, const Image& ours, int subsampling) {
     const auto& K = camera.intrinsics();
     if (std::fabs(K.cx - (camera.width() - 1) / 2.0) > 1e-12 || std::fabs(K.cy - (camera.height() - 1) / 2.0) > 1e-12 ||
         K.skew != 0.0 || camera.isDistorted()) {
         std::printf("  [riley] %s: not exported (riley's principal point is the sensor centre; no skew/distortion)\n",
                     case_name.c_str());
-        return;
+        return false;
     }
-    const fs::path root = rileyRoot(o), dir = root / case_name;
-    if (exported().empty()) {
-        fs::remove(root / "results.tsv");
-        fs::remove(root / "alignment.txt");
-    }
+    const fs::path dir = case_dir;
     fs::create_directories(dir);
     const auto n = static_cast<std::size_t>(mesh.nodeCount());
     const auto per = static_cast<std::size_t>(nodeCount(mesh.type));
@@ -137,30 +134,51 @@ void exportForRiley(const Options& o, const std::string& case_name, const std::s
                   "{\"case\": \"%s\", \"benchmark\": \"%s\", \"element\": \"%s\", \"riley_mesh_type\": \"%s\", "
                   "\"width\": %d, \"height\": %d, \"fx\": %.17g, \"fy\": %.17g, \"cx\": %.17g, \"cy\": %.17g, "
                   "\"R\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g], "
-                  "\"t\": [%.17g, %.17g, %.17g], \"subsampling\": 1, \"background\": 0.0, "
+                  "\"t\": [%.17g, %.17g, %.17g], \"subsampling\": %d, \"background\": 0.0, "
                   "\"shader\": \"%s\", \"kernel\": \"catmull_rom\", \"evaluation\": \"%s\"}\n",
                   case_name.c_str(), benchmark.c_str(), std::string(elementName(mesh.type)).c_str(),
                   rileyMeshType(mesh.type), camera.width(), camera.height(), K.fx, K.fy, K.cx, K.cy, R(0, 0), R(0, 1),
-                  R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z(), shader.c_str(),
-                  evaluation.c_str());
+                  R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z(), subsampling,
+                  shader.c_str(), evaluation.c_str());
     js << buf;
-    js.close();
+    return true;
+}
+
+int runRileyScript(const Options& o, const std::vector<std::string>& case_dirs, const std::string& results, int runs,
+                   const std::string& extra_args) {
+    const std::string script = o.riley_script.empty() ? DICRASTER_BENCH_RILEY_SCRIPT : o.riley_script;
+    std::string cmd = "'" + rileyPython(o).string() + "' '" + script + "' --runs " + std::to_string(runs) +
+                      " --results '" + results + "' " + extra_args;
+    for (const auto& d : case_dirs) cmd += " '" + d + "'";
+    std::fflush(stdout);
+    return std::system(cmd.c_str());
+}
+
+void exportForRiley(const Options& o, const std::string& case_name, const std::string& benchmark, const Mesh& mesh,
+                    const Camera& camera, const Image& ours, const Stats& ours_total, const Stats& ours_raster) {
+    if (!rileyAvailable(o) || !failure().empty()) return;  // runRileyComparison says why
+    const fs::path root = rileyRoot(o), dir = root / case_name;
+    if (exported().empty()) {
+        fs::remove(root / "results.tsv");
+        fs::remove(root / "alignment.txt");
+    }
+    if (!writeRileyCase(dir.string(), case_name, benchmark, mesh, camera, ours, 1)) return;
+    const std::string shader = std::holds_alternative<NodalShader>(mesh.shader) ? "nodal" : "texture";
+    const auto* tex = std::get_if<TextureShader>(&mesh.shader);
     // riley renders the case now, right after our timing of it: on a shared machine the load
     // changes over minutes, and a ratio is only fair between timings taken under the same load.
-    const std::string script = o.riley_script.empty() ? DICRASTER_BENCH_RILEY_SCRIPT : o.riley_script;
-    const int runs = o.riley_runs > 0 ? o.riley_runs : o.runs;
-    std::string cmd = "'" + rileyPython(o).string() + "' '" + script + "' --runs " + std::to_string(runs) +
-                      " --results '" + (root / "results.tsv").string() + "'";
-    if (shader == "texture" && !alignmentChecked()) {
+    std::string extra;
+    if (tex && !alignmentChecked()) {
         alignmentChecked() = true;
-        cmd += " --alignment '" + (root / "alignment.txt").string() + "'";
+        extra = "--alignment '" + (root / "alignment.txt").string() + "'";
     }
-    cmd += " '" + dir.string() + "'";
-    std::fflush(stdout);
-    if (const int rc = std::system(cmd.c_str()); rc != 0) {
+    const int runs = o.riley_runs > 0 ? o.riley_runs : o.runs;
+    if (const int rc = runRileyScript(o, {dir.string()}, (root / "results.tsv").string(), runs, extra); rc != 0) {
+        const std::string script = o.riley_script.empty() ? DICRASTER_BENCH_RILEY_SCRIPT : o.riley_script;
         failure() = script + " exited with status " + std::to_string(rc) + " (riley-raster missing from the venv?)";
         return;
     }
+    const std::string evaluation = !tex ? "" : tex->evaluation == KernelEvaluation::Direct ? "direct" : "lut";
     exported().push_back({case_name, benchmark, std::string(elementName(mesh.type)),
                           shader == "nodal" ? "nodal interp." : evaluation == "direct" ? "Catmull-Rom direct" : "Catmull-Rom LUT-lerp",
                           camera.width() * camera.height(), ours_total, ours_raster});

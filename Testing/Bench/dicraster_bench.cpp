@@ -5,6 +5,8 @@
 //   --benchmark 3         adaptive hull x SIMD ablation, ~2000-element spheres (sec. 5.4)
 //   --benchmark 4         DIC UQ thread scaling, stereo 2464 x 2056 at SS = 2, to memory and disk (sec. 5.5)
 //   --benchmark roofline  FMA peak and bandwidth of this core, per-kernel flops/bytes against them
+//   --benchmark accuracy  speed against error per element type and pathway (bench_accuracy.cpp);
+//                         not in the default set
 //   --compare-riley       Benchmarks 1 and 3 also rendered by riley-raster in the same run
 //   --json FILE           every row, with the machine, as JSON
 #include "bench_common.hpp"
@@ -21,12 +23,13 @@ int benchmarkGeometry(const Options& o);
 int benchmarkAblation(const Options& o);
 int benchmarkDic(const Options& o);
 int benchmarkRoofline(const Options& o);
+int benchmarkAccuracy(const Options& o);
 }  // namespace dicraster::bench
 
 namespace {
 
 const char* kUsage =
-    "usage: %s [--benchmark 1|2|3|4|roofline]... [--runs N] [--threads N] [--scalar]\n"
+    "usage: %s [--benchmark 1|2|3|4|roofline|accuracy]... [--runs N] [--threads N] [--scalar]\n"
     "          [--element tri3|tri6|quad4|quad8|quad9] [--json FILE] [--out DIR]\n"
     "          [--frames N] [--dic-runs N] [--threads-list 1,2,4] [--format bmp|png] [--keep-images]\n"
     "          [--compare-riley] [--riley-venv DIR] [--riley-script FILE] [--riley-runs N]\n"
@@ -79,7 +82,7 @@ int main(int argc, char** argv) {
         }
     }
     for (const auto& w : which)
-        if (w != "1" && w != "2" && w != "3" && w != "4" && w != "roofline") {
+        if (w != "1" && w != "2" && w != "3" && w != "4" && w != "roofline" && w != "accuracy") {
             std::fprintf(stderr, kUsage, argv[0]);
             return 2;
         }
@@ -94,7 +97,8 @@ int main(int argc, char** argv) {
         if (which.count("3")) rc |= benchmarkAblation(o);
         if (which.count("4")) rc |= benchmarkDic(o);
         if (which.count("roofline")) rc |= benchmarkRoofline(o);
-        if (o.compare_riley) rc |= runRileyComparison(o);
+        if (which.count("accuracy")) rc |= benchmarkAccuracy(o);  // uses riley's images itself
+        if (o.compare_riley && which != std::set<std::string>{"accuracy"}) rc |= runRileyComparison(o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "dicraster-bench: %s\n", e.what());
         rc = 1;

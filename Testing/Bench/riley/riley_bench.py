@@ -10,7 +10,7 @@ The image difference is against ours.npy after aligning conventions (see bench_r
 README.md): same rays per pixel (our cx = (W-1)/2 is riley's W/2), pose converted to riley's
 OpenGL-style camera, texture coordinates converted from texel-centre (ours, VTK/OpenGL) to
 corner-aligned (riley). Run with the venv's python:
-    build/riley-venv/bin/python riley_bench.py --runs 11 --results out.tsv [--alignment F] CASE_DIR...
+    build/riley-venv/bin/python riley_bench.py --runs 11 --results out.tsv [--alignment F] [--save-images] CASE_DIR...
 dicraster-bench calls it once per case, right after timing its own render of the case, so that
 both are timed under the same load on a shared machine.
 """
@@ -160,6 +160,8 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=11)
     ap.add_argument("--results", required=True)
     ap.add_argument("--alignment", help="also write the unaligned-convention check of the first texture case here")
+    ap.add_argument("--save-images", action="store_true",
+                    help="also write riley's image as riley.npy (float64) into each case directory")
     ap.add_argument("cases", nargs="+")
     args = ap.parse_args()
     checked_alignment = args.alignment is None
@@ -178,6 +180,8 @@ def main() -> int:
                 image = riley.raster([mesh], [camera], cfg)
                 times.append(time.perf_counter() - t0)
             theirs = np.asarray(image).reshape(-1, scene["height"], scene["width"])[0]
+            if args.save_images:
+                np.save(case / "riley.npy", np.ascontiguousarray(theirs, dtype=np.float64))
             ours = np.load(case / "ours.npy")
             maxd, rms, mismatch, inner = differences(ours, theirs)
             med, mad = median_mad(times)
