@@ -117,12 +117,13 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
 void fillBackground(const RasterContext& ctx, int tile, Image& image) {
     int x0, y0, x1, y1;
     ctx.grid.pixels(tile, x0, y0, x1, y1);
-    for (int py = y0; py < y1; ++py)
-        for (int px = x0; px < x1; ++px) {
-            const std::size_t p = static_cast<std::size_t>(py) * image.width + px;
-            std::fill_n(image.values.begin() + p * image.channels, image.channels, ctx.background);
-            if (ctx.truth) writeBackgroundTruth(image, p);
-        }
+    for (int py = y0; py < y1; ++py) {
+        const std::size_t row = static_cast<std::size_t>(py) * image.width;
+        std::fill(image.values.begin() + static_cast<std::ptrdiff_t>((row + x0) * image.channels),
+                  image.values.begin() + static_cast<std::ptrdiff_t>((row + x1) * image.channels), ctx.background);
+        if (ctx.truth)
+            for (int px = x0; px < x1; ++px) writeBackgroundTruth(image, row + px);
+    }
 }
 
 }  // namespace dicraster::detail

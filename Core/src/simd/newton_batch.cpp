@@ -209,9 +209,11 @@ HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings
         V dy = (j00 * ry - j10 * rx) * inv_det;
         const V len = hn::Max(hn::Abs(dx), hn::Abs(dy));
         const M clamp = hn::Gt(len, max_step);
-        const V scale = hn::IfThenElse(clamp, max_step / len, one);
-        dx = dx * scale;
-        dy = dy * scale;
+        if (!hn::AllFalse(d, clamp)) {  // rare after the affine seed: skip the divide otherwise
+            const V scale = hn::IfThenElse(clamp, max_step / len, one);
+            dx = dx * scale;
+            dy = dy * scale;
+        }
         xi = hn::IfThenElse(active, xi - dx, xi);
         eta = hn::IfThenElse(active, eta - dy, eta);
         if (s.escape_margin > 0.0) {
