@@ -7,6 +7,8 @@
 // hulls and Newton all work on the exact pinhole geometry.
 #pragma once
 
+#include "pathways.hpp"
+
 #include <dicraster/camera.hpp>
 #include <dicraster/inverse_map.hpp>
 #include <dicraster/mesh.hpp>
@@ -42,6 +44,18 @@ struct Hull {
     bool convex = false;  // then a box whose corners are inside is inside
 };
 
+// How the raster loop draws an element (RenderReport's pathway counters).
+enum class Pathway : std::uint8_t {
+    Newton,       // the element's own map, Newton from the affine seed (quad4, tri6, quad8, quad9)
+    Tri3,         // the triangle of its corners: tri3 itself, a tri6 that is exactly (or within
+                  // the tolerance) its corners' tri3
+    Quad4,        // the bilinear quad4 of its corners, exactly or within the tolerance
+    Linear,       // k-fold linear subdivision into triangles, within the tolerance
+    Cells,        // split into sub-cells, each its own hull and Newton seed: the element reaches
+                  // the camera plane or its projection folds (the nearest sheet wins)
+    Homogeneous,  // a flat triangle reaching behind the camera: ray-triangle test per sample
+};
+
 template <ElementType T>
 struct PreparedElement {
     static constexpr int kNodes = ElementTraits<T>::kNodes;
@@ -53,10 +67,30 @@ struct PreparedElement {
     // eta ~ seed[3] qx + seed[4] qy + seed[5]: the Newton start point (exact for an affine image).
     double seed[6] = {0, 0, 0, 0, 0, 0};
     std::int64_t element = 0;     // index in the input mesh
-    // A quadratic element whose midside (and centre) nodes sit where the linear element of its
-    // corners puts them, to 1e-12 of its size: its geometry is exactly that linear element's
-    // (tri3 for tri6, bilinear quad4 for quad8/quad9), so the cheaper kernel covers it exactly.
-    bool reduced = false;
+    // Tri3 / Quad4 also for a quadratic element whose midside (and centre) nodes sit where the
+    // linear element of its corners puts them, to 1e-12 of its size: its geometry is exactly that
+    // linear element's, so the cheaper kernel covers it exactly.
+    Pathway path = Pathway::Newton;
+    std::int32_t sub_k = 0;      // Linear: subdivision level
+    std::int32_t sub_count = 0;  // Cells: number of cells
+    std::int64_t sub_begin = 0;  // Linear: first vertex in PreparedMesh::linear; Cells: first cell
+};
+
+// One sub-cell of a Pathway::Cells element: the element restricted to a part of its parent
+// domain, itself prepared like an element (nodes, hull, seed), and the map back.
+template <ElementType T>
+struct PreparedCell {
+    PreparedElement<T> el;
+    CellMap map;
+    bool folded = false;  // its projection may still fold: box of the control points, no fan,
+                          // several seeds, the nearest root
+    bool cull = false;    // back faces culled: a folded cell shows its front-facing root
+};
+
+// Vertex of a Pathway::Linear subdivision: a surface point's ideal raster position and 1 / W
+// (its parent coordinate follows from its place in the k-fold grid).
+struct LinearVertex {
+    double qx, qy, inv_w;
 };
 
 template <ElementType T>
@@ -71,6 +105,13 @@ enum class ShaderKind { Nodal, Texture, AnalyticParent, AnalyticTexture };
 
 // One mesh ready for the raster loop. Attributes are gathered element-major:
 // attributes[(i * nodes + node) * stride + c] for prepared element i.
+template <ElementType T>
+using PreparedCells = std::vector<PreparedCell<T>>;
+
+using AnyPreparedCells = std::variant<PreparedCells<ElementType::Tri3>, PreparedCells<ElementType::Tri6>,
+                                      PreparedCells<ElementType::Quad4>, PreparedCells<ElementType::Quad8>,
+                                      PreparedCells<ElementType::Quad9>>;
+
 struct PreparedMesh {
     int mesh = 0;  // index into Scene::meshes
     ElementType type = ElementType::Tri3;
@@ -80,6 +121,8 @@ struct PreparedMesh {
     std::vector<double> attributes;
     const AnalyticShader* analytic = nullptr;
     std::optional<TextureSampler> sampler;
+    AnyPreparedCells cells;             // Pathway::Cells elements' sub-cells
+    std::vector<LinearVertex> linear;   // Pathway::Linear elements' vertices
 };
 
 struct PreparedScene {
@@ -87,7 +130,11 @@ struct PreparedScene {
     int channels = 1;
 };
 
+// `ideal_sensor`: the box in ideal raster space that holds every valid sensor point (for a
+// distorted camera the union of DistortedTileBounds; null: computed for an undistorted camera,
+// unbounded for a distorted one). Elements reaching the camera plane are clipped to it.
 PreparedScene prepareScene(const Scene& scene, int frame, const Camera& camera,
-                           const RenderOptions& options, RenderReport& report);
+                           const RenderOptions& options, RenderReport& report,
+                           const Box2* ideal_sensor = nullptr);
 
 }  // namespace dicraster::detail

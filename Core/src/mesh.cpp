@@ -19,11 +19,28 @@ std::string meshLabel(const Mesh& mesh, std::size_t index) {
     throw InputError(label + ": " + what);
 }
 
-void requireFinite(const std::vector<double>& values, const std::string& label, const char* array) {
-    for (std::size_t i = 0; i < values.size(); ++i)
+// Largest magnitudes accepted. Finite inputs near DBL_MAX overflow to +-inf downstream: nodal
+// values and texels are interpolated with weights of magnitude ~1 and summed over up to 64^2
+// sub-samples (so 1e300 stays finite); texture coordinates and analytic parameters meet in
+// products of up to three factors (the quadratic analytic shader), coordinates in the geometry's
+// cubic bounds (x . (x_xi x x_eta)), so those must stay below 1e100. Real data is many orders of
+// magnitude inside either bound.
+constexpr double kMaxValue = 1e300;
+constexpr double kMaxFactor = 1e100;
+
+void requireFinite(const std::vector<double>& values, const std::string& label, const char* array,
+                   double limit = kMaxFactor) {
+    for (std::size_t i = 0; i < values.size(); ++i) {
         if (!std::isfinite(values[i]))
             fail(label, std::string(array) + "[" + std::to_string(i) + "] is not finite (" +
                             std::to_string(values[i]) + ")");
+        if (std::fabs(values[i]) > limit) {
+            std::ostringstream os;
+            os << array << "[" << i << "] = " << values[i] << " is too large (|value| > " << limit
+               << ": it would overflow in the rendering)";
+            fail(label, os.str());
+        }
+    }
 }
 
 void requireSize(const std::vector<double>& values, std::size_t expected, const std::string& label,
@@ -40,7 +57,7 @@ void validateShader(const Mesh& mesh, const std::string& label) {
             fail(label, "nodal shader has " + std::to_string(nodal->channels) +
                             " channels; 1 to 8 are supported");
         requireSize(nodal->values, nodes * nodal->channels, label, "nodal values");
-        requireFinite(nodal->values, label, "nodal values");
+        requireFinite(nodal->values, label, "nodal values", kMaxValue);
     } else if (const auto* tex = std::get_if<TextureShader>(&mesh.shader)) {
         if (!tex->texture) fail(label, "texture shader has no texture");
         if (tex->texture->isPrefiltered() && tex->texture->prefilterKernel() != tex->kernel)
@@ -49,9 +66,13 @@ void validateShader(const Mesh& mesh, const std::string& label) {
         requireSize(tex->uv, nodes * 2, label, "texture coordinates");
         requireFinite(tex->uv, label, "texture coordinates");
     } else if (const auto* fn = std::get_if<AnalyticShader>(&mesh.shader)) {
-        for (std::size_t i = 0; i < fn->parameters.size(); ++i)
+        for (std::size_t i = 0; i < fn->parameters.size(); ++i) {
             if (!std::isfinite(fn->parameters[i]))
                 fail(label, "analytic shader parameter " + std::to_string(i) + " is not finite");
+            if (std::fabs(fn->parameters[i]) > kMaxFactor)
+                fail(label, "analytic shader parameter " + std::to_string(i) + " is too large (|value| > 1e100: "
+                            "it would overflow in the rendering)");
+        }
         if (fn->function == AnalyticFunction::Checkerboard && !(fn->parameters[2] > 0.0))
             fail(label, "checkerboard square size (parameter 2) must be positive");
         if (fn->domain == AnalyticDomain::Texture) {

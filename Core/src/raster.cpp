@@ -2,6 +2,7 @@
 
 #include "kernels/newton_projected_residual.hpp"
 #include "kernels/shade.hpp"
+#include "kernels/subdivided_cover.hpp"
 #include "kernels/tri3_edge_function.hpp"
 
 #include <algorithm>
@@ -42,21 +43,32 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
     for (std::int64_t k = begin; k < end; ++k) {
         const Overlap& o = ctx.bins.overlaps[k];
         const auto local = static_cast<std::int32_t>(k - begin);
+        const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
         std::visit(
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 const auto& el = elements[o.element];
-                if constexpr (T == ElementType::Tri3) {
-                    coverTri3(el, o, local, ctx.simd, s);
-                } else if constexpr (T == ElementType::Tri6) {
-                    if (el.reduced)
-                        coverTri3(el, o, local, ctx.simd, s);
-                    else
-                        coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
-                } else {
-                    coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                switch (el.path) {
+                    case Pathway::Tri3:
+                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.simd, s);
+                        return;
+                    case Pathway::Linear:
+                        return coverLinear<T>(el, mesh.linear, o, local, ctx.grid.S, s);
+                    case Pathway::Cells:
+                        if constexpr (T != ElementType::Tri3)
+                            coverCells<T>(el, std::get<PreparedCells<T>>(mesh.cells), o, local, ctx.grid.S,
+                                          ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                        return;
+                    case Pathway::Homogeneous:
+                        if constexpr (ElementTraits<T>::kTriangle) coverHomogeneous(el, o, local, s);
+                        return;
+                    case Pathway::Newton:
+                    case Pathway::Quad4:
+                        if constexpr (T != ElementType::Tri3)
+                            coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                        return;
                 }
             },
-            ctx.scene.meshes[o.mesh].elements);
+            mesh.elements);
     }
     // Shading after visibility.
     for (std::int64_t k = begin; k < end; ++k) {

@@ -30,12 +30,16 @@ void validateOptions(const RenderOptions& o) {
     if (o.tile_size < 0) fail("tile_size must be >= 0 (got " + std::to_string(o.tile_size) + ")");
     if (o.threads < 0) fail("threads must be >= 0 (got " + std::to_string(o.threads) + ")");
     if (!std::isfinite(o.background)) fail("background is not finite");
+    // The resolve sums up to 64^2 sub-samples: a background near DBL_MAX would overflow to inf.
+    if (std::fabs(o.background) > 1e300) fail("background is too large (|value| > 1e300)");
     for (auto [name, v] : {std::pair{"step_tolerance", o.step_tolerance},
                            std::pair{"residual_tolerance_px", o.residual_tolerance_px},
                            std::pair{"det_tolerance", o.det_tolerance},
                            std::pair{"domain_tolerance", o.domain_tolerance}})
         if (!(v >= 0.0) || !std::isfinite(v)) fail(std::string(name) + " must be finite and >= 0");
     if (o.max_newton_iterations < 1) fail("max_newton_iterations must be >= 1");
+    if (!(o.max_geometric_error_px >= 0.0) || !std::isfinite(o.max_geometric_error_px))
+        fail("max_geometric_error_px must be finite and >= 0 (0 = exact)");
 }
 
 int automaticTileSize(int S) { return std::max(4, 64 / S); }
@@ -101,7 +105,17 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
     }
 
     const auto t0 = clock::now();
-    const detail::PreparedScene prepared = detail::prepareScene(scene, frame, im.camera, opt, report);
+    // Where a distorted camera's valid sensor points lie in ideal raster space: elements that reach
+    // the camera plane are clipped to it.
+    std::optional<detail::Box2> ideal_sensor;
+    if (im.distorted)
+        for (const detail::Box2& b : im.distorted->rows)
+            if (b.x0 <= b.x1 && b.y0 <= b.y1)
+                ideal_sensor = ideal_sensor ? detail::Box2{std::min(ideal_sensor->x0, b.x0), std::min(ideal_sensor->y0, b.y0),
+                                                           std::max(ideal_sensor->x1, b.x1), std::max(ideal_sensor->y1, b.y1)}
+                                            : b;
+    const detail::PreparedScene prepared =
+        detail::prepareScene(scene, frame, im.camera, opt, report, ideal_sensor ? &*ideal_sensor : nullptr);
     const detail::TileBins bins =
         detail::binElements(prepared, im.grid, im.distorted ? &*im.distorted : nullptr, report);
     std::int64_t prepared_count = 0;

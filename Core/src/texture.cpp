@@ -245,9 +245,11 @@ Texture::Texture(int width, int height, int channels, std::vector<double> texels
                          " (" + sizeText(width, height) + " x " + std::to_string(channels) +
                          " channels), got " + std::to_string(texels.size()));
     for (std::size_t k = 0; k < texels.size(); ++k) {
-        if (!std::isfinite(texels[k])) {
+        // Above 1e300 the kernel's weighted sums and the resolve's mean could overflow to +-inf.
+        if (!(std::abs(texels[k]) <= 1e300)) {
             const std::size_t px = k / channels;
-            throw InputError("Texture: non-finite texel at index " + std::to_string(k) +
+            throw InputError(std::string("Texture: ") + (std::isfinite(texels[k]) ? "texel above 1e300 in magnitude" : "non-finite texel") +
+                             " at index " + std::to_string(k) +
                              " (column " + std::to_string(px % width) + ", row " +
                              std::to_string(px / width) + ", channel " +
                              std::to_string(k % channels) + ")");

@@ -410,8 +410,8 @@ std::optional<dicraster::Camera> ToCoreCamera(vtkDICCamera* camera, std::string*
     }
     pose.t = dicraster::Vec3(t[0], t[1], t[2]);
 
-    // Core refuses lengths OpenCV does not have and coefficients it does not implement, naming
-    // the coefficient ("k4 (index 5) = 0.1 is not implemented").
+    // Core refuses lengths OpenCV does not have and bad values, naming the coefficient
+    // ("tau_x (index 12) = 1.6 is a sensor tilt of 90 degrees or more ...").
     dicraster::Distortion distortion(
       std::vector<double>(d, d + camera->GetNumberOfDistortionCoefficients()));
 

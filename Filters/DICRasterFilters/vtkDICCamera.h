@@ -10,9 +10,10 @@
  *
  * The parameters are stored as given and validated by DICRaster's Core when the camera is used
  * (Project(), IsValid(), vtkDICRasterFilter), so they can be set in any order: an invalid camera
- * reports why through vtkErrorMacro and GetLastError(). Core implements the 5-coefficient
- * Brown-Conrady model; a longer OpenCV vector is stored as given and the camera is invalid while
- * a coefficient Core does not implement (k4 and beyond) is non-zero.
+ * reports why through vtkErrorMacro and GetLastError(). Core implements every OpenCV model:
+ * 4/5 coefficients (Brown-Conrady), 8 (+ rational k4, k5, k6), 12 (+ thin prism s1..s4) and 14
+ * (+ tilted sensor tau_x, tau_y, in radians, |tau| < pi/2); the vector is stored, read and
+ * written with the length given.
  *
  * Relation to a VTK render view (SetFromVTKCamera / ApplyToVTKCamera). A vtkRenderer of size
  * w x h maps the camera's projection to display coordinates (x, y) in pixels from the lower-left

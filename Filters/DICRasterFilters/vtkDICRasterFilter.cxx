@@ -334,6 +334,7 @@ bool vtkDICRasterFilter::Internals::Prepare(
 
   dicraster::RenderOptions& options = out.Options;
   options.subsampling = self->SubSampling;
+  options.max_geometric_error_px = self->MaximumGeometricError;
   options.background = self->BackgroundValue;
   options.threads = self->NumberOfThreads;
   options.cull_back_faces = self->CullBackFaces;
@@ -603,6 +604,7 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AnalyticDomain: "
      << (this->AnalyticDomain == DOMAIN_TEXTURE ? "DOMAIN_TEXTURE" : "DOMAIN_PARENT") << "\n";
   os << indent << "SubSampling: " << this->SubSampling << "\n";
+  os << indent << "MaximumGeometricError: " << this->MaximumGeometricError << "\n";
   os << indent << "BackgroundValue: " << this->BackgroundValue << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "OutputTruthArrays: " << (this->OutputTruthArrays ? "On" : "Off") << "\n";

@@ -186,6 +186,17 @@ public:
 
   ///@{
   /**
+   * Largest geometric error allowed, in pixels; 0 (default) = exact. Each element then takes the
+   * cheapest pathway whose proven error bound (position, texture coordinates and attributes alike)
+   * is below it: linear subdivision into triangles, the bilinear quad of its corners, or the exact
+   * Newton inverse map (Core's RenderOptions::max_geometric_error_px).
+   */
+  vtkSetClampMacro(MaximumGeometricError, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MaximumGeometricError, double);
+  ///@}
+
+  ///@{
+  /**
    * Value of pixels (every channel) no element covers. Default 0.
    */
   vtkSetMacro(BackgroundValue, double);
@@ -337,6 +348,7 @@ protected:
   double AnalyticParameters[6] = { 1.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
   int AnalyticDomain = DOMAIN_PARENT;
   int SubSampling = 2;
+  double MaximumGeometricError = 0.0;
   double BackgroundValue = 0.0;
   int NumberOfThreads = 0;
   bool OutputTruthArrays = false;

@@ -404,6 +404,14 @@
         <IntRangeDomain name="range" min="1" max="16"/>
         <Documentation>Sub-samples per pixel axis (S x S per pixel, averaged).</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="MaximumGeometricError" command="SetMaximumGeometricError"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Largest geometric error allowed, in pixels; 0 = exact. Each element takes
+          the cheapest pathway whose proven error bound (position and texture coordinates alike)
+          is below it: linear triangles, the bilinear quad of its corners, or the exact inverse
+          map.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0"
                          panel_visibility="advanced">
@@ -563,6 +571,7 @@
       </PropertyGroup>
       <PropertyGroup label="Sampling">
         <Property name="SubSampling"/>
+        <Property name="MaximumGeometricError"/>
         <Property name="NumberOfThreads"/>
       </PropertyGroup>
       <PropertyGroup label="Output">

@@ -140,7 +140,7 @@ CAMERA_DEFAULTS = {
     "AnalyticFunction": "Constant", "AnalyticParameters": [1.0, 0, 0, 0, 0, 0],
     "AnalyticDomain": "Parent Coordinates",
     "TextureCoordinatesArray": "None", "TextureInterpolation": "Catmull-Rom",
-    "SubSampling": 2, "NumberOfThreads": 0,
+    "SubSampling": 2, "MaximumGeometricError": 0.0, "NumberOfThreads": 0,
     "BackgroundValue": 0.0, "OutputTruthArrays": 0, "CullBackFaces": 0,
     "SkipUnsupportedCells": 0,
     # Every sensor stage off (Core's SensorModel defaults): the images stay ideal.
@@ -196,7 +196,7 @@ def test_groups():
         "Shading": ["Shading", "NodalArray", "AnalyticFunction", "AnalyticParameters",
                     "AnalyticDomain"],
         "Texture": ["TextureCoordinatesArray", "TextureInterpolation"],
-        "Sampling": ["SubSampling", "NumberOfThreads"],
+        "Sampling": ["SubSampling", "MaximumGeometricError", "NumberOfThreads"],
         "Output": ["BackgroundValue", "OutputTruthArrays", "CullBackFaces",
                    "SkipUnsupportedCells"],
         "Sensor": ["SensorPSFSigma", "SensorElectronsPerUnit", "SensorInputFullScale",

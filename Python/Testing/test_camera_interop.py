@@ -294,20 +294,66 @@ def test_project_with_distortion_by_hand():
     assert abs(pixel[0] - (fx * x + s * y + cx)) > 1.0  # the distortion matters here
 
 
-def test_unimplemented_coefficients_are_refused():
+# OpenCV's longer models, written out by hand after cv::projectPoints: rational (k4..k6), thin
+# prism (s1..s4) and the tilted sensor of cv::computeTiltProjectionMatrix(tau_x, tau_y).
+LONG_MODELS = {
+    8: [-0.12, 0.05, 2e-4, -1e-4, 0.002, 0.18, -0.03, 0.01],
+    12: [-0.2, 0.06, 3e-4, -2e-4, -0.005, 0.02, 0.01, 0.0, 1.5e-3, -2e-4, -1e-3, 3e-4],
+    14: [-0.25, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0.0, 0.01, -0.005, 0.008, 0.002, 0.09, -0.07],
+}
+
+
+def opencv_distort(x, y, k):
+    k = list(k) + [0.0] * (14 - len(k))
+    r2 = x * x + y * y
+    radial = (1 + k[0] * r2 + k[1] * r2 ** 2 + k[4] * r2 ** 3) / (1 + k[5] * r2 + k[6] * r2 ** 2 + k[7] * r2 ** 3)
+    xd = x * radial + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 ** 2
+    yd = y * radial + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 ** 2
+    tx, ty = k[12], k[13]
+    rot_x = np.array([[1, 0, 0], [0, math.cos(tx), math.sin(tx)], [0, -math.sin(tx), math.cos(tx)]])
+    rot_y = np.array([[math.cos(ty), 0, -math.sin(ty)], [0, 1, 0], [math.sin(ty), 0, math.cos(ty)]])
+    rot = rot_y @ rot_x
+    proj_z = np.array([[rot[2, 2], 0, -rot[0, 2]], [0, rot[2, 2], -rot[1, 2]], [0, 0, 1]])
+    v = proj_z @ rot @ np.array([xd, yd, 1.0])
+    return v[0] / v[2], v[1] / v[2]
+
+
+@pytest.mark.parametrize("n", [8, 12, 14])
+def test_long_models_project_as_opencv(n):
+    fx, fy, cx, cy, s = 2400.0, 2380.0, 1010.5, 770.25, 1.5
+    camera, _ = quiet_camera()
+    camera.SetImageSize(2048, 1536)
+    camera.SetIntrinsics(fx, fy, cx, cy, s)
+    camera.SetDistortionCoefficients(LONG_MODELS[n], n)
+    camera.SetRotationVector(0.05, -0.1, 0.02)
+    camera.SetTranslation(-4.0, 2.5, 300.0)
+    assert camera.IsValid(), camera.GetLastError()
+    R = rodrigues_reference(np.array([0.05, -0.1, 0.02]))
+    for world in ([40.0, -25.0, 10.0], [-60.0, 45.0, -5.0], [0.0, 0.0, 0.0]):
+        X = R @ np.array(world) + np.array([-4.0, 2.5, 300.0])
+        xd, yd = opencv_distort(X[0] / X[2], X[1] / X[2], LONG_MODELS[n])
+        pixel = [0.0, 0.0]
+        assert camera.Project(world, pixel), camera.GetLastError()
+        assert pixel[0] == pytest.approx(fx * xd + s * yd + cx, abs=1e-9)
+        assert pixel[1] == pytest.approx(fy * yd + cy, abs=1e-9)
+
+
+def test_bad_coefficients_are_refused():
     camera, errors = quiet_camera()
     camera.SetImageSize(100, 100)
     camera.SetIntrinsics(100.0, 100.0, 49.5, 49.5)
-    camera.SetDistortionCoefficients([0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 8)
-    assert camera.IsValid(), camera.GetLastError()  # zeros beyond k3 are the 5-term model
     camera.SetDistortionCoefficients([0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.0, 0.0], 8)
-    assert camera.GetNumberOfDistortionCoefficients() == 8
-    assert camera.GetDistortionCoefficients()[5] == 0.05  # stored as given
+    assert camera.IsValid(), camera.GetLastError()  # k4 is modelled
+    coefficients = [0.0] * 14
+    coefficients[12] = 1.6  # tau_x beyond 90 degrees
+    camera.SetDistortionCoefficients(coefficients, 14)
+    assert camera.GetNumberOfDistortionCoefficients() == 14
+    assert camera.GetDistortionCoefficients()[12] == 1.6  # stored as given
     assert not camera.IsValid()
-    assert "k4" in camera.GetLastError()
+    assert "tau_x" in camera.GetLastError()
     pixel = [0.0, 0.0]
     assert not camera.Project([0.0, 0.0, 10.0], pixel)
-    assert "k4" in errors.text()
+    assert "tau_x" in errors.text()
     camera.SetDistortionCoefficients([0.1] * 6, 6)
     assert not camera.IsValid() and "6 entries" in camera.GetLastError()
     camera.SetDistortion(0.1, 0.0, 0.0, 0.0)
@@ -379,15 +425,15 @@ def test_opencv_round_trip(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["cam0.yaml"]  # no temporary left behind
 
 
-def test_opencv_round_trip_long_model(tmp_path):
+@pytest.mark.parametrize("n", [8, 12, 14])
+def test_opencv_round_trip_long_model(tmp_path, n):
     camera = full_camera()
-    coefficients = [0.1, -0.02, 0.001, 0.002, 0.003] + [0.0] * 9
-    camera.SetDistortionCoefficients(coefficients, 14)
+    camera.SetDistortionCoefficients(LONG_MODELS[n], n)
     path = str(tmp_path / "long.yml")
-    assert camera.WriteOpenCVFile(path)
+    assert camera.WriteOpenCVFile(path), camera.GetLastError()
     back = vtkDICCamera()
     assert back.ReadOpenCVFile(path), back.GetLastError()
-    assert back.GetNumberOfDistortionCoefficients() == 14
+    assert back.GetNumberOfDistortionCoefficients() == n
     same_parameters(camera, back)
 
 
@@ -506,13 +552,31 @@ def test_malformed_key(tmp_path, old, new, key):
     assert key in camera.GetLastError() and path in camera.GetLastError()
 
 
+def test_read_long_model_in_opencv_format(tmp_path):
+    # A 14-coefficient vector as cv::FileStorage writes it (cv::calibrateCamera with
+    # CALIB_RATIONAL_MODEL | CALIB_THIN_PRISM_MODEL | CALIB_TILTED_MODEL gives 1x14).
+    text = OPENCV_YAML.replace("   rows: 1\n   cols: 5", "   rows: 1\n   cols: 14").replace(
+        "-2.1123787123751234e+00 ]",
+        "-2.1123787123751234e+00, 1.25e-01, -3.5e-02, 4.0000000000000001e-03,\n"
+        "       1.0000000000000000e-03, -5.0000000000000001e-04, 2.0e-04, 1.0e-04,\n"
+        "       1.2e-02, -8.0000000000000002e-03 ]")
+    path = write_variant(tmp_path, "long.yml", text)
+    camera = vtkDICCamera()
+    assert camera.ReadOpenCVFile(path), camera.GetLastError()
+    assert camera.GetDistortionCoefficients() == (
+        -1.1752329453128041e-01, 3.5271087451237895e-01, -4.2127381237112347e-04,
+        7.1219334720123412e-04, -2.1123787123751234e+00, 0.125, -0.035, 0.004, 0.001, -0.0005,
+        0.0002, 0.0001, 0.012, -0.008)
+    assert camera.IsValid(), camera.GetLastError()
+
+
 def test_refused_camera_in_file(tmp_path):
-    text = OPENCV_YAML.replace("   rows: 1\n   cols: 5", "   rows: 1\n   cols: 8").replace(
-        "-2.1123787123751234e+00 ]", "-2.1123787123751234e+00, 0.5, 0., 0. ]")
-    path = write_variant(tmp_path, "k4.yml", text)
+    text = OPENCV_YAML.replace("   rows: 1\n   cols: 5", "   rows: 1\n   cols: 14").replace(
+        "-2.1123787123751234e+00 ]", "-2.1123787123751234e+00, 0., 0., 0., 0., 0., 0., 0., 2., 0. ]")
+    path = write_variant(tmp_path, "tilt.yml", text)
     camera, _ = quiet_camera()
     assert not camera.ReadOpenCVFile(path)
-    assert "k4" in camera.GetLastError() and path in camera.GetLastError()
+    assert "tau_x" in camera.GetLastError() and path in camera.GetLastError()
 
 
 def test_unreadable_files(tmp_path):

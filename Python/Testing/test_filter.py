@@ -379,3 +379,42 @@ def test_shading_inputs_missing():
     f = make_filter(unit_quad(), Shading=vtkDICRasterFilter.SHADING_TEXTURE)
     f.SetInputData(1, texture_image(np.zeros((2, 2), dtype=np.uint8)))
     run_expecting_error(f, "texture coordinates")
+
+
+# ---------------------------------------------------------------------------------------------
+# MaximumGeometricError: each element may take a cheaper pathway whose proven error is below the
+# tolerance (Core's RenderOptions::max_geometric_error_px). The nodal field here is the world x
+# of the nodes, which the element interpolates exactly, so a pixel showing parent point xi shows
+# x(xi); on the plane z = 0 the exact value at pixel u is (u - CX) D / F, and a position error of
+# at most tol pixels moves it by at most tol D / F.
+
+@pytest.mark.parametrize("tol", [0.0, 0.05, 0.5])
+def test_maximum_geometric_error_bounds_the_position_error(tol):
+    nodes = phi(reference_nodes(dm.VTK_QUADRATIC_QUAD)[:, :2])
+    g = ugrid(nodes, [(dm.VTK_QUADRATIC_QUAD, range(len(nodes)))], [("x", [[p[0]] for p in nodes])])
+    f = make_filter(g, SubSampling=1, Shading=vtkDICRasterFilter.SHADING_NODAL, NodalArrayName="x",
+                    BackgroundValue=-100.0, MaximumGeometricError=tol)
+    assert f.GetMaximumGeometricError() == tol
+    f.Update()
+    img = sensor(image(f))[..., 0] if sensor(image(f)).ndim == 3 else sensor(image(f))
+    covered = img > -100.0
+    interior = covered.copy()  # one pixel in from the silhouette, where both pathways cover
+    interior[1:, :] &= covered[:-1, :]
+    interior[:-1, :] &= covered[1:, :]
+    interior[:, 1:] &= covered[:, :-1]
+    interior[:, :-1] &= covered[:, 1:]
+    assert np.count_nonzero(interior) > 500
+    u = np.broadcast_to(np.arange(W, dtype=float), img.shape)
+    worst = np.max(np.abs(img - (u - CX) * D / F)[interior])
+    assert worst <= tol * D / F + 1e-9
+    if tol >= 0.5:
+        assert worst > 1e-6  # the tolerance reached Core: a linear pathway ran
+
+
+def test_maximum_geometric_error_is_clamped_and_printed():
+    f = vtkDICRasterFilter()
+    assert f.GetMaximumGeometricError() == 0.0
+    f.SetMaximumGeometricError(-1.0)
+    assert f.GetMaximumGeometricError() == 0.0
+    f.SetMaximumGeometricError(0.01)
+    assert "MaximumGeometricError: 0.01" in str(f)

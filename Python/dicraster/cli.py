@@ -190,6 +190,9 @@ def build_parser():
     g = r.add_argument_group("rendering and output")
     g.add_argument("--sub-sampling", type=int, default=2, metavar="S",
                    help="sub-samples per pixel axis, S x S per pixel, 1-16 (default 2)")
+    g.add_argument("--max-geometric-error", type=float, default=0.0, metavar="PX",
+                   help="largest geometric error allowed, in pixels; elements within it take a "
+                        "cheaper (linear) pathway (default 0: exact)")
     g.add_argument("--background", type=float, default=0.0, metavar="VALUE",
                    help="intensity of pixels no element covers, in texture units (default 0)")
     g.add_argument("--threads", type=int, default=0, metavar="N",
@@ -366,6 +369,8 @@ def run_render(args):
 
     if not (1 <= args.sub_sampling <= 16):
         raise CLIError(f"--sub-sampling must be 1-16, got {args.sub_sampling}")
+    if not (args.max_geometric_error >= 0.0):  # also refuses NaN
+        raise CLIError(f"--max-geometric-error must be >= 0 pixels, got {args.max_geometric_error}")
     if args.threads < 0:
         raise CLIError(f"--threads must be >= 0, got {args.threads}")
     if args.camera and (args.stereo_angle is not None or args.baseline is not None):
@@ -425,7 +430,8 @@ def run_render(args):
     times = [steps[f] for f in frames] if steps else None
     common = dict(displacement=args.displacement, texture=texture, subsampling=args.sub_sampling,
                   bit_depth=args.bit_depth, truth=args.truth, threads=args.threads,
-                  background=args.background, **options)
+                  background=args.background, maximum_geometric_error=args.max_geometric_error,
+                  **options)
     if args.dry_run:
         return dry_run(args, source, cameras, frames, common)
     run_info = {"command": ["dicraster", *sys.argv[1:]], "mesh": os.path.abspath(args.input),

@@ -99,7 +99,8 @@ def camera_parameters(camera):
 # resumed run must match and what the manifest lists.
 FILTER_SETTINGS = ("DisplacementArrayName", "Shading", "NodalArrayName",
                    "TextureCoordinatesArrayName", "TextureInterpolation", "AnalyticFunction",
-                   "AnalyticParameters", "AnalyticDomain", "SubSampling", "BackgroundValue",
+                   "AnalyticParameters", "AnalyticDomain", "SubSampling", "MaximumGeometricError",
+                   "BackgroundValue",
                    "CullBackFaces", "SkipUnsupportedCells", "OutputTruthArrays")
 
 

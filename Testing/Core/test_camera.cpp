@@ -1,5 +1,7 @@
 // Camera model of sec. 2.2 checked against OpenCV, an independent implementation of the same
-// conventions (x_cam = R x_world + t, Brown–Conrady eq. 9–10, pixel eq. 11).
+// conventions (x_cam = R x_world + t, Brown–Conrady eq. 9–10 and OpenCV's rational, thin-prism
+// and tilted-sensor models, pixel eq. 11). test_distortion_models.cpp has the longer models' own
+// fold, reach and rendering checks.
 #include <dicraster/camera.hpp>
 #include <dicraster/distortion.hpp>
 
@@ -53,7 +55,21 @@ std::vector<Lens> lenses() {
         {"barrel", {-0.5, 0.25, 2e-3, 1e-3, -0.05}, 0.0},
         {"pincushion_skew", {0.2, 0.05, -1e-3, 5e-4, 0.01}, 3.5},
         {"four_coefficients", {-0.1, 0.02, 5e-4, -2e-4}, 0.0},
-        {"fourteen_coefficients", fourteen, 0.0},
+        {"fourteen_zero_extras", fourteen, 0.0},
+        // OpenCV's longer models (k4, k5, k6; s1..s4; tau_x, tau_y), realistic and strong. The
+        // strong rational set has the large, nearly cancelling numerator and denominator
+        // coefficients that CALIB_RATIONAL_MODEL fits often produce.
+        {"rational", {-0.12, 0.05, 2e-4, -1e-4, 0.002, 0.18, -0.03, 0.01}, 0.0},
+        {"rational_strong", {2.1, -8.5, 1e-3, -1e-3, 12.0, 2.4, -7.9, 11.5}, 0.0},
+        {"thin_prism", {-0.2, 0.06, 3e-4, -2e-4, -0.005, 0, 0, 0, 1.5e-3, -2e-4, -1e-3, 3e-4}, 0.0},
+        {"thin_prism_strong",
+         {-0.28, 0.09, 1e-3, -1e-3, -0.01, 0.05, 0.01, 0.002, 0.02, -0.01, 0.015, 0.005}, 0.0},
+        {"tilted",
+         {-0.12, 0.05, 2e-4, -1e-4, 0.002, 0.18, -0.03, 0.01, 1e-3, -5e-4, 8e-4, 3e-4, 0.005, -0.008},
+         0.0},
+        {"tilted_strong_skew",  // about 5 and 4 degrees of Scheimpflug tilt
+         {-0.25, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0, 0.01, -0.005, 0.008, 0.002, 0.09, -0.07},
+         2.5},
     };
 }
 
@@ -195,7 +211,7 @@ TEST(CameraInverse, RoundTripIsExactOverWholeSensor) {
             maxError = std::max(maxError, (camera.pixelFromNormalised(r.normalised) - p).norm());
         }
         EXPECT_EQ(invalid, 0u) << "every sensor point is invertible for this lens";
-        EXPECT_LT(maxError, 1e-9);
+        EXPECT_LT(maxError, 1e-10);
         std::printf("[round trip] %-22s %zu points, max error = %.3g px\n", lens.name.c_str(),
                     grid.size(), maxError);
     }
@@ -395,19 +411,13 @@ void expectInputError(const auto& make, const std::string& mention) {
     }
 }
 
-TEST(DistortionCoefficients, UnimplementedCoefficientsAreRefused) {
-    std::vector<double> eight(8, 0.0), twelve(12, 0.0), fourteen(14, 0.0);
-    eight[0] = -0.2;
-    eight[5] = 0.1;
-    expectInputError([&] { Distortion d(eight); },
-                     "distortion coefficient k4 (index 5) = 0.1 is not implemented");
-    twelve[8] = 1e-3;
-    expectInputError([&] { Distortion d(twelve); }, "s1 (index 8)");
-    fourteen[13] = -0.01;
+TEST(DistortionCoefficients, SensorTiltOfNinetyDegreesIsRefused) {
+    std::vector<double> fourteen(14, 0.0);
+    fourteen[12] = 1.6;
+    expectInputError([&] { Distortion d(fourteen); }, "tau_x (index 12) = 1.6 is a sensor tilt");
+    fourteen[12] = 0.0;
+    fourteen[13] = -2.0;
     expectInputError([&] { Distortion d(fourteen); }, "tau_y (index 13)");
-    std::vector<double> k6(8, 0.0);
-    k6[7] = 2.0;
-    expectInputError([&] { Distortion d(k6); }, "k6 (index 7)");
 }
 
 TEST(DistortionCoefficients, ZeroExtraCoefficientsAreAccepted) {
@@ -419,6 +429,7 @@ TEST(DistortionCoefficients, ZeroExtraCoefficientsAreAccepted) {
             c[4] = 0.01;
             const Distortion d(c);
             EXPECT_FALSE(d.isIdentity());
+            EXPECT_EQ(d.model(), Distortion::Model::BrownConrady) << "zeros beyond k3: the 5-term path";
             EXPECT_EQ(d.k1(), -0.25);
             EXPECT_EQ(d.k3(), 0.01);
             EXPECT_EQ(d.coefficients().size(), n);

@@ -100,3 +100,71 @@ TEST(InverseMap, RecoversParentCoordinatesQuad8) {
         }
     }
 }
+
+// Where a projection folds, several parent points map to one sensor point and the nearest must
+// win (issue 5: self-occlusion). A bilinear quad4 twisted into the hyperbolic paraboloid
+// z = tau x y and seen edge-on is hit twice by many view rays. The reference intersects each ray
+// with the bilinear patch exactly: p(u, v) = a + b u + c v + e u v, and the projected residual's
+// two components g(p) = 0 are bilinear in (u, v), so eliminating v leaves a quadratic in u.
+TEST(InverseMap, NearestRootOfAFoldedProjection) {
+    constexpr auto Q4 = ElementType::Quad4;
+    const double tau = 0.8;
+    const double kTilt = 60.0 * 3.14159265358979323846 / 180.0;
+    // Corners (x, y, tau x y) rotated by 60 deg about x (near grazing), at depth 6.
+    ClipNodes<Q4> c{};
+    const double cx[4] = {-1, 1, 1, -1}, cy[4] = {-1, -1, 1, 1};
+    Vec3 P[4];
+    for (int i = 0; i < 4; ++i) {
+        const Vec3 local(cx[i], cy[i], tau * cx[i] * cy[i]);
+        const double ca = std::cos(kTilt), sa = std::sin(kTilt);
+        const Vec3 r(local.x(), ca * local.y() - sa * local.z(), sa * local.y() + ca * local.z());  // about x
+        P[i] = Vec3(r.x(), r.y(), r.z() + 6.0);
+        c.X[i] = P[i].x(), c.Y[i] = P[i].y(), c.W[i] = P[i].z();
+    }
+    const Vec3 a = 0.25 * (P[0] + P[1] + P[2] + P[3]), b = 0.25 * (-P[0] + P[1] + P[2] - P[3]);
+    const Vec3 cc = 0.25 * (-P[0] - P[1] + P[2] + P[3]), e = 0.25 * (P[0] - P[1] + P[2] - P[3]);
+    const ElementInverse<Q4> inverse(c, NewtonSettings{.focal = 1000.0});
+    EXPECT_TRUE(inverse.subdivided());
+    int two_roots = 0, checked = 0;
+    for (double xn = -0.3; xn <= 0.3; xn += 0.004)
+        for (double yn = -0.3; yn <= 0.3; yn += 0.004) {
+            auto g1 = [&](const Vec3& v) { return v.x() - xn * v.z(); };
+            auto g2 = [&](const Vec3& v) { return v.y() - yn * v.z(); };
+            const double A1 = g1(a), B1 = g1(b), C1 = g1(cc), E1 = g1(e);
+            const double A2 = g2(a), B2 = g2(b), C2 = g2(cc), E2 = g2(e);
+            const double qa = B2 * E1 - E2 * B1, qb = A2 * E1 + B2 * C1 - C2 * B1 - E2 * A1, qc = A2 * C1 - C2 * A1;
+            std::vector<double> us;
+            if (std::fabs(qa) < 1e-14) {
+                if (std::fabs(qb) > 1e-14) us.push_back(-qc / qb);
+            } else {
+                const double disc = qb * qb - 4 * qa * qc;
+                if (disc < 0) continue;
+                if (disc < 1e-10) continue;  // at the fold itself the two roots merge: ambiguous
+                us.push_back((-qb + std::sqrt(disc)) / (2 * qa));
+                us.push_back((-qb - std::sqrt(disc)) / (2 * qa));
+            }
+            double best_depth = INFINITY, bu = 0, bv = 0;
+            int roots = 0;
+            bool near_edge = false;
+            for (double u : us) {
+                const double den = C1 + E1 * u;
+                const double v = std::fabs(den) > 1e-12 ? -(A1 + B1 * u) / den : -(A2 + B2 * u) / (C2 + E2 * u);
+                if (std::fabs(u) > 1.0 + 1e-6 || std::fabs(v) > 1.0 + 1e-6) continue;
+                near_edge |= std::fabs(u) > 1.0 - 1e-6 || std::fabs(v) > 1.0 - 1e-6;
+                const double depth = (a + b * u + cc * v + e * u * v).z();
+                if (depth <= 0) continue;
+                ++roots;
+                if (depth < best_depth) best_depth = depth, bu = u, bv = v;
+            }
+            if (roots == 0 || near_edge) continue;
+            two_roots += roots == 2;
+            const auto r = inverse.solve(xn, yn);
+            ASSERT_TRUE(r.converged) << xn << " " << yn;
+            EXPECT_NEAR(r.xi, bu, 1e-7) << xn << " " << yn << " (" << roots << " roots)";
+            EXPECT_NEAR(r.eta, bv, 1e-7);
+            EXPECT_NEAR(r.depth, best_depth, 1e-9 * best_depth);
+            ++checked;
+        }
+    EXPECT_GT(checked, 2000);
+    EXPECT_GT(two_roots, 20);  // the fold is really exercised
+}

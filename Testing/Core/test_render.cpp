@@ -399,3 +399,107 @@ TEST(Render, MemoryEstimateFollowsEquation37) {
     renderFrames(scene, cameras, o, [&](int, int, RenderResult&&) { ++images; }, 3);
     EXPECT_EQ(images, 20);
 }
+
+// Issue 5: an element that crosses the camera plane is drawn where it is in front (it used to be
+// culled whole). The plane z = 2 + x over [-6, 6]^2 reaches z = -4; every ray of this camera
+// (|x_n| < 0.53) meets it at t = 2 / (1 - x_n) > 0 inside the rectangle.
+TEST_P(EveryElement, CrossingTheCameraPlaneDrawsThePartInFront) {
+    const Camera camera = frontCamera(32, 32, 30.0);
+    const Mesh mesh = gridMesh(GetParam(), 2, 2, -6, 6, -6, 6, [](double x, double y) { return Vec3(x, y, 2.0 + x); });
+    const auto res = Renderer(camera, testOptions()).render(Scene{{mesh}});
+    const auto& K = camera.intrinsics();
+    for (int v = 0; v < 32; ++v)
+        for (int u = 0; u < 32; ++u) {
+            const std::size_t p = static_cast<std::size_t>(v) * 32 + u;
+            ASSERT_GE(res.image.element_id[p], 0) << "pixel " << u << ", " << v;
+            const double xn = (u - K.cx) / K.fx;
+            const double t = 2.0 / (1.0 - xn);
+            EXPECT_NEAR(res.image.depth[p], t, 1e-9 * t);
+            const auto q = camera.project(surfacePoint(mesh, res.image.element_id[p], res.image.parent[2 * p],
+                                                       res.image.parent[2 * p + 1], 0));
+            ASSERT_TRUE(q);
+            EXPECT_NEAR(q->x(), u, 1e-7);
+            EXPECT_NEAR(q->y(), v, 1e-7);
+        }
+    EXPECT_EQ(res.report.behind_camera, 0);
+    EXPECT_EQ(res.report.inadmissible, 0);
+    EXPECT_GT(res.report.subdivided_elements, 0);
+}
+
+// Issue 5: inadmissible input is reported per element and not drawn. Element 1 of the second mesh
+// has the midside node of its edge 0-1 pushed across the element, past the opposite edge: the map
+// folds over (det J < 0 near that edge's corners, checked here by finite differences of eq. 19).
+TEST(Render, InadmissibleElementsAreReportedAndNotDrawn) {
+    const Camera camera = frontCamera(96, 48, 40.0);
+    const Mesh good = gridMesh(ElementType::Quad8, 1, 1, -1, 1, -1, 1, [](double x, double y) { return Vec3(x, y, 12.0); });
+    Mesh bad = gridMesh(ElementType::Quad8, 3, 1, -3, 3, -1, 1, [](double x, double y) { return Vec3(x, y, 10.0); });
+    const std::int64_t mid = bad.connectivity[8 + 4];
+    bad.points[3 * mid + 1] = 1.9;  // from y = -1 to y = 0.9 (the opposite edge is at y = 1)
+    const double h = 1e-6;
+    auto at = [&](double xi, double eta) { return surfacePoint(bad, 1, xi, eta, 0); };
+    double det_min = INFINITY;
+    for (double xi = -1.0; xi <= 1.0; xi += 0.1)
+        for (double eta = -1.0; eta <= 1.0; eta += 0.1) {
+            const Vec3 dxi = (at(xi + h, eta) - at(xi - h, eta)) / (2 * h);
+            const Vec3 deta = (at(xi, eta + h) - at(xi, eta - h)) / (2 * h);
+            det_min = std::min(det_min, dxi.x() * deta.y() - dxi.y() * deta.x());
+        }
+    ASSERT_LT(det_min, 0.0);
+
+    const auto res = Renderer(camera, testOptions()).render(Scene{{good, bad}});
+    ASSERT_EQ(res.report.inadmissible, 1);
+    ASSERT_EQ(res.report.inadmissible_elements.size(), 1u);
+    EXPECT_EQ(res.report.inadmissible_elements[0].mesh, 1);
+    EXPECT_EQ(res.report.inadmissible_elements[0].element, 1);
+    EXPECT_EQ(res.report.inadmissible_elements[0].reason, InadmissibleReason::NonPositiveJacobian);
+    int drawn[2][3] = {};
+    for (std::size_t p = 0; p < res.image.element_id.size(); ++p)
+        if (res.image.element_id[p] >= 0) ++drawn[res.image.mesh_id[p]][res.image.element_id[p]];
+    EXPECT_EQ(drawn[1][1], 0);
+    EXPECT_GT(drawn[1][0], 0);
+    EXPECT_GT(drawn[1][2], 0);
+    EXPECT_GT(drawn[0][0], 0);
+    // A tilted, curved but admissible mesh reports nothing.
+    const Mesh fine = gridMesh(ElementType::Quad9, 3, 2, -3, 3, -2, 2, [](double x, double y) {
+        return Vec3(x, y, 10.0 + 0.1 * x * x + 0.05 * x * y);
+    });
+    EXPECT_EQ(Renderer(camera, testOptions()).render(Scene{{fine}}).report.inadmissible, 0);
+}
+
+// SetMaximumGeometricError: with a tolerance the shown material point may move, but never by more
+// than the tolerance: the truth parent coordinate at every pixel, mapped by eq. 19 and projected by
+// the camera, lands within the tolerance of the pixel centre.
+TEST_P(EveryElement, GeometricToleranceBoundsTheReprojectionError) {
+    const Camera camera = frontCamera(160, 120, 150.0);
+    const Mesh mesh = gridMesh(GetParam(), 8, 6, -3, 3, -2, 2, [](double x, double y) {
+        return Vec3(x + 0.04 * std::sin(2.0 * y), y, 10.0 + 0.08 * x * x + 0.05 * x * y);
+    });
+    std::int64_t approximated = 0;
+    for (double tol : {0.0, 0.01, 0.1, 0.5}) {
+        RenderOptions o = testOptions();
+        o.max_geometric_error_px = tol;
+        const auto res = Renderer(camera, o).render(Scene{{mesh}});
+        if (tol == 0.0 && GetParam() != ElementType::Tri3) {
+            EXPECT_EQ(res.report.linear_elements + res.report.bilinear_elements, 0);
+        }
+        EXPECT_LE(res.report.max_error_bound_px, tol);
+        approximated += res.report.linear_elements + res.report.bilinear_elements;
+        double worst = 0.0;
+        int covered = 0;
+        for (int v = 0; v < 120; ++v)
+            for (int u = 0; u < 160; ++u) {
+                const std::size_t p = static_cast<std::size_t>(v) * 160 + u;
+                if (res.image.element_id[p] < 0) continue;
+                const auto q = camera.project(
+                    surfacePoint(mesh, res.image.element_id[p], res.image.parent[2 * p], res.image.parent[2 * p + 1], 0));
+                ASSERT_TRUE(q);
+                worst = std::max(worst, std::hypot(q->x() - u, q->y() - v));
+                ++covered;
+            }
+        EXPECT_GT(covered, 4000);
+        EXPECT_LE(worst, tol + 1e-8) << elementName(GetParam()) << " at tolerance " << tol;
+    }
+    if (GetParam() != ElementType::Tri3) {
+        EXPECT_GT(approximated, 0) << "no element took a tolerance pathway";
+    }
+}

@@ -431,6 +431,10 @@ TEST(Texture, RejectsBadInput) {
                      {"non-finite", "index 7", "column 0", "row 1", "channel 1"});
     v[7] = std::numeric_limits<double>::infinity();
     expectInputError([&] { Texture(2, 2, 3, v); }, {"non-finite", "index 7"});
+    v[7] = -std::numeric_limits<double>::max();  // finite, but its weighted sums overflow
+    expectInputError([&] { Texture(2, 2, 3, v); }, {"above 1e300", "index 7", "channel 1"});
+    v[7] = 1e300;
+    EXPECT_NO_THROW(Texture(2, 2, 3, v));
 
     const Texture ok(2, 2, 1, {1, 2, 3, 4});
     for (TextureKernel k : kAllKernels) {

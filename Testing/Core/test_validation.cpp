@@ -141,3 +141,62 @@ TEST(Validation, PrefilteredTextureNeedsItsKernel) {
     std::get<TextureShader>(m.shader).kernel = TextureKernel::CubicBSpline;
     EXPECT_EQ(renderError(Scene{{m}}), "");
 }
+
+// Fuzz finding 1 (Testing/Fuzz/README.md): finite values near DBL_MAX overflowed to +-inf in the
+// interpolation, the shader or the resolve. They are refused, naming the array and index.
+TEST(Validation, HugeValuesAreRefused) {
+    Mesh m = goodMesh();
+    NodalShader nodal;
+    nodal.values.assign(m.nodeCount(), 1.0);
+    nodal.values[8] = -1.797e308;
+    m.shader = nodal;
+    std::string msg = renderError(Scene{{m}});
+    EXPECT_NE(msg.find("nodal values[8]"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("too large"), std::string::npos) << msg;
+    nodal.values[8] = 1e299;  // large but safe: rendered, and finite
+    m.shader = nodal;
+    EXPECT_EQ(renderError(Scene{{m}}), "");
+    const auto image = Renderer(frontCamera(32, 32, 30.0), RenderOptions{.subsampling = 3}).render(Scene{{m}}).image;
+    for (double v : image.values) EXPECT_TRUE(std::isfinite(v));
+
+    m = goodMesh();
+    AnalyticShader linear;
+    linear.function = AnalyticFunction::Linear;
+    linear.domain = AnalyticDomain::Texture;
+    linear.uv.assign(m.nodeCount() * 2, 0.5);
+    linear.uv[37] = -1.797e308;
+    m.shader = linear;
+    msg = renderError(Scene{{m}});
+    EXPECT_NE(msg.find("texture coordinates[37]"), std::string::npos) << msg;
+    linear.uv[37] = 0.5;
+    linear.parameters[1] = 1e200;
+    m.shader = linear;
+    EXPECT_NE(renderError(Scene{{m}}).find("analytic shader parameter 1 is too large"), std::string::npos);
+
+    m = goodMesh();
+    m.points[5] = 1e150;
+    EXPECT_NE(renderError(Scene{{m}}).find("points[5] = 1e+150 is too large"), std::string::npos);
+    m = goodMesh();
+    m.displacements = {std::vector<double>(m.points.size(), 0.0)};
+    m.displacements[0][2] = -3e101;
+    EXPECT_NE(renderError(Scene{{m}}).find("displacements[0][2]"), std::string::npos);
+}
+
+TEST(Validation, MaximumGeometricErrorOption) {
+    RenderOptions o;
+    o.max_geometric_error_px = -1e-3;
+    EXPECT_THROW(Renderer(frontCamera(8, 8, 10.0), o), InputError);
+    o.max_geometric_error_px = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(Renderer(frontCamera(8, 8, 10.0), o), InputError);
+    o.max_geometric_error_px = 0.01;
+    EXPECT_NO_THROW(Renderer(frontCamera(8, 8, 10.0), o));
+}
+
+// Fuzz finding 1c: a background near DBL_MAX overflowed in the resolve's sum.
+TEST(Validation, HugeBackgroundIsRefused) {
+    RenderOptions o;
+    o.background = -1.7e308;
+    EXPECT_THROW(Renderer(frontCamera(8, 8, 10.0), o), InputError);
+    o.background = 1e299;
+    EXPECT_NO_THROW(Renderer(frontCamera(8, 8, 10.0), o));
+}

@@ -1,13 +1,15 @@
 // libFuzzer harness (b): the inverse camera chain (eq. 15-18) with random intrinsics and
-// Brown-Conrady coefficients, from realistic lenses to folding and extreme ones.
+// distortion coefficients (Brown-Conrady and OpenCV's rational, thin-prism and tilted-sensor
+// models), from realistic lenses to folding and extreme ones.
 //
 // Findings (abort): an exception other than InputError, a sanitizer report, a hang, and results
 // that contradict the documented contract of Distortion::undistort / Camera::normalisedFromPixel:
 //   - a valid result that is not finite, lies beyond the fold radius r*, or where det J <= 0;
 //   - a valid result whose forward image (eq. 12, pixelFromNormalised) misses the pixel by more
 //     than 1e-6 px (relative 1e-12 beyond coordinates of 1e6, where doubles cannot do better);
-//   - for a purely radial lens, a point well inside r* whose forward image the inverse refuses or
-//     maps elsewhere: inside r* the radial map is one-to-one, so the root exists and is unique.
+//   - for a purely radial lens (rational allowed; no tangential, prism or tilt terms), a point well
+//     inside r* whose forward image the inverse refuses or maps elsewhere: inside r* the radial
+//     map is one-to-one, so the root exists and is unique.
 #include "fuzz_input.hpp"
 
 #include <dicraster/camera.hpp>
@@ -39,12 +41,25 @@ std::vector<double> decodeCoefficients(FuzzInput& in) {
     return c;
 }
 
-// The largest term summed in eq. 9-10 at x_n: evaluating them rounds by a few ulps of it, which
+// The largest term summed in the model at x_n: evaluating them rounds by a few ulps of it, which
 // bounds how closely any x_n can reproduce x_d (absurd coefficients, say p1 = 1e9, make it large).
+// The rational factor N / D rounds by ulps of (|N| terms + |N / D| |D| terms) / |D|. The tilt is
+// a homography x_d = (v0, v1) / w: towards its horizon (w -> 0, so |x_d| -> inf) the rounding of w
+// and of x'' grows like |x_d|^2 (|w| >= sigma_min(M) |(x'', 1)| / (1 + |x_d|), and the condition of
+// M is about 1 / cos^2 of the tilt), so tilted lenses get (1 + |x_d|)^2 / cos^3 on top.
 double termMagnitude(const Distortion& d, const Vec2& n) {
-    const double r2 = n.squaredNorm(), r = std::sqrt(r2);
-    return r * (1.0 + std::abs(d.k1()) * r2 + std::abs(d.k2()) * r2 * r2 + std::abs(d.k3()) * r2 * r2 * r2) +
-           3.0 * (std::abs(d.p1()) + std::abs(d.p2())) * r2;
+    const double u = n.squaredNorm(), r = std::sqrt(u);
+    const auto a = [&](int i) { return std::abs(d.coefficient(i)); };
+    const double nAbs = 1.0 + a(0) * u + a(1) * u * u + a(4) * u * u * u;
+    const double dAbs = 1.0 + a(5) * u + a(6) * u * u + a(7) * u * u * u;
+    const double N = 1.0 + d.k1() * u + d.k2() * u * u + d.k3() * u * u * u;
+    const double D = 1.0 + d.k4() * u + d.k5() * u * u + d.k6() * u * u * u;
+    const double untilted = r * (nAbs + std::abs(N / D) * dAbs) / std::abs(D) + 3.0 * (a(2) + a(3)) * u +
+                            (a(8) + a(10)) * u + (a(9) + a(11)) * u * u;
+    if (d.tauX() == 0.0 && d.tauY() == 0.0) return untilted;
+    const double c = std::cos(d.tauX()) * std::cos(d.tauY());
+    const double far = 1.0 + d.distort(n).norm();
+    return (untilted + 1.0) * far * far / (c * c * c);
 }
 
 // 1e-6 px, plus the rounding of eq. 9-10 in pixels, plus 1e-12 relative beyond coordinates of 1e6
@@ -72,16 +87,6 @@ void checkPixel(const Camera& camera, const Vec2& pixel) {
     }
     // Near DBL_MAX, fx * ((u - cx) / fx) + cx itself overflows: nothing left to compare.
     if (!(pixel.norm() < 1e150)) return;
-    // Open finding 3 (regressions/open/camera_inverse/): undistort accepts a root by its step
-    // alone (step < 1e-15 (1 + |q|)), so where |J| is huge a non-root passes. Skipped with
-    // DICRASTER_FUZZ_SKIP_OPEN where that step bound could hide a residual above the tolerance.
-    if (std::getenv("DICRASTER_FUZZ_SKIP_OPEN") && !d.isIdentity()) {
-        double J[4];
-        d.distort(r.normalised, J);
-        const double jmax = std::max({std::abs(J[0]), std::abs(J[1]), std::abs(J[2]), std::abs(J[3])});
-        const auto& K = camera.intrinsics();
-        if (!(jmax * 1e-15 * (1.0 + r.normalised.norm()) * std::max(K.fx, K.fy) < 1e-7)) return;
-    }
     const Vec2 back = camera.pixelFromNormalised(r.normalised);
     if (std::getenv("DICRASTER_FUZZ_DUMP"))
         std::fprintf(stderr, "pixel (%.17g, %.17g) -> x_n (%.17g, %.17g) -> pixel (%.17g, %.17g)\n", pixel.x(),
@@ -95,27 +100,25 @@ void checkPixel(const Camera& camera, const Vec2& pixel) {
 // inside it is the unique preimage of its image: the inverse must find it.
 void checkRadialRoundTrip(const Camera& camera, const Vec2& normalised) {
     const Distortion& d = camera.distortion();
-    if (d.p1() != 0.0 || d.p2() != 0.0 || d.isIdentity()) return;
+    if (d.isIdentity()) return;
+    for (int i : {2, 3, 8, 9, 10, 11, 12, 13})
+        if (d.coefficient(i) != 0.0) return;
     const double r = normalised.norm(), rStar = d.foldRadius();
-    const double r2 = r * r;
-    const double slope = 1.0 + r2 * (3.0 * d.k1() + r2 * (5.0 * d.k2() + r2 * 7.0 * d.k3()));
+    // d rho / dr along the ray: for a radial map, the Jacobian's radial-radial component.
+    double J[4];
+    d.distort(normalised, J);
+    const Vec2 e = r > 0.0 ? Vec2(normalised / r) : Vec2(1.0, 0.0);
+    const double slope = e.x() * (J[0] * e.x() + J[1] * e.y()) + e.y() * (J[2] * e.x() + J[3] * e.y());
     // Away from the fold (slope near 0 makes the root ill-conditioned) and from overflow.
     if (!(r < 0.9 * rStar) || !(slope > 1e-3) || !(r < 1e3)) return;
     // A fold closer to the axis than a thousandth of a pixel (k2 = -1e72 puts it at 1e-19) is
     // below the pixel's rounding: the pixel no longer tells which side of the fold it came from.
     if (!(rStar * std::min(camera.intrinsics().fx, camera.intrinsics().fy) > 1e-3)) return;
     // Only where the renderer inverts: sensor points (and tile bounds just beyond the sensor).
-    // Far beyond it a strong k3 makes Newton from q0 = x_d shrink |q| by only 6/7 a step, which
-    // the iteration cap does not allow for; no sensor point is that far out.
     const Vec2 pixel = camera.pixelFromNormalised(normalised);
     const double w = camera.width(), h = camera.height();
     if (!pixel.allFinite() || !(pixel.x() > -w && pixel.x() < 2 * w && pixel.y() > -h && pixel.y() < 2 * h))
         return;
-    // Open finding 2 (regressions/open/camera_inverse/): where the lens stretches x_n a
-    // hundredfold the iteration cap stops Newton first; with DICRASTER_FUZZ_SKIP_OPEN (`make fuzz`)
-    // such points are skipped so that a run goes on to the next finding.
-    const double stretch = d.distort(normalised).norm() / r;
-    if (std::getenv("DICRASTER_FUZZ_SKIP_OPEN") && !(stretch < 20.0)) return;
     const InverseResult inv = camera.normalisedFromPixel(pixel);
     if (std::getenv("DICRASTER_FUZZ_DUMP"))
         std::fprintf(stderr, "x_n (%.17g, %.17g) -> pixel (%.17g, %.17g) -> valid %d x_n (%.17g, %.17g)\n",

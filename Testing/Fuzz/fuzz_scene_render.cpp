@@ -4,8 +4,8 @@
 // in front of the camera, which reaches the raster loop, or random nodes and connectivity), then
 // mutations a solver or a converter produces (out-of-range / negative node indices, NaN, Inf and
 // huge coordinates, collapsed elements, array sizes off by one), a random shader, camera (pose,
-// skew, Brown-Conrady distortion, sensors of 1x1 to 64x48) and options (S = 1..4, tiles, threads,
-// truth), and renders one frame.
+// skew, distortion with 0-14 OpenCV coefficients, sensors of 1x1 to 64x48) and options (S =
+// 1..4, tiles, threads, truth), and renders one frame.
 //
 // Findings (abort): an exception other than InputError / Cancelled, a sanitizer report, a hang
 // (libFuzzer's -timeout), and outputs that contradict the documented contract:
@@ -70,7 +70,7 @@ Distortion decodeDistortion(FuzzInput& in) {
     std::vector<double> c(n, 0.0);
     for (int i = 0; i < n; ++i)
         c[i] = i < 5 ? in.value(-kScale[i], kScale[i]) : (in.chance(3) ? in.value(-1, 1) : 0.0);
-    return Distortion(std::move(c));  // InputError for unknown lengths, k4.. != 0, NaN
+    return Distortion(std::move(c));  // InputError for unknown lengths (k4..tau_y are all modelled)
 }
 
 Camera decodeCamera(FuzzInput& in) {
@@ -336,28 +336,9 @@ void bitIdentical(const Image& a, const Image& b) {
 // DICRASTER_FUZZ_SKIP_OPEN set (`make fuzz` sets it) inputs that could only find them again are
 // skipped, so that a run goes on to the next finding; the replay tests run without it. Delete a
 // filter once Core is fixed and its input has moved to regressions/scene_render/.
-bool skipOpen() {
+[[maybe_unused]] bool skipOpen() {  // no open finding needs a filter at present
     static const bool skip = std::getenv("DICRASTER_FUZZ_SKIP_OPEN") != nullptr;
     return skip;
-}
-
-// Open finding 1: finite shader inputs near DBL_MAX (nodal values, texels, texture coordinates,
-// analytic parameters) overflow to +-inf in the interpolation, the shader or the resolve's sum over
-// S^2 sub-samples.
-bool hugeShaderValues(const Scene& scene) {
-    const auto huge = [](const std::vector<double>& v) {
-        return std::any_of(v.begin(), v.end(), [](double x) { return std::abs(x) > 1e150; });
-    };
-    for (const Mesh& m : scene.meshes) {
-        if (const auto* n = std::get_if<NodalShader>(&m.shader); n && huge(n->values)) return true;
-        if (const auto* t = std::get_if<TextureShader>(&m.shader);
-            t && (huge(t->uv) || (t->texture && huge(t->texture->texels()))))
-            return true;
-        if (const auto* a = std::get_if<AnalyticShader>(&m.shader);
-            a && (huge(a->uv) || huge(std::vector<double>(a->parameters.begin(), a->parameters.end()))))
-            return true;
-    }
-    return false;
 }
 
 // DICRASTER_FUZZ_DUMP=1: print the decoded scene, to turn a finding into a precise report.
@@ -454,7 +435,6 @@ void run(FuzzInput& in) {
     const bool differential = in.chance(10);
 
     dump(scene, camera, o, frame);
-    if (skipOpen() && hugeShaderValues(scene)) return;
     const Renderer renderer(camera, o);
     int calls = 0;
     const ProgressCallback progress = [&](double fraction) {

@@ -574,7 +574,14 @@ void caseCamera() {
                                    {"barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 0.0},
                                    {"pincushion", {0.15, 0, 0, 0, 0}, 0.0},
                                    {"skew", {}, 2.5},
-                                   {"skew+barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 2.5}};
+                                   {"skew+barrel", {-0.2, 0.05, 1e-3, -1e-3, 0.01}, 2.5},
+                                   // OpenCV's longer models: rational (8), thin prism (12), tilted sensor (14).
+                                   {"rational", {-0.12, 0.05, 2e-4, -1e-4, 0.002, 0.18, -0.03, 0.01}, 0.0},
+                                   {"thin prism", {-0.2, 0.06, 3e-4, -2e-4, -0.005, 0, 0, 0, 1.5e-3, -2e-4, -1e-3, 3e-4}, 0.0},
+                                   {"tilted", {-0.12, 0.05, 2e-4, -1e-4, 0.002, 0.18, -0.03, 0.01, 1e-3, -5e-4, 8e-4, 3e-4,
+                                               0.005, -0.008}, 0.0},
+                                   {"tilted+skew", {-0.25, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0, 0.01, -0.005, 0.008,
+                                                    0.002, 0.09, -0.07}, 2.5}};
     std::printf("%-12s %7s %7s %10s %10s %10s %9s %-11s  %s\n", "Distortion", "f [mm]", "Points", "Fwd max", "Round max",
                 "vs OpenCV", "Valid %", "Bound", "Result");
     for (double f_mm : {50.0, 12.0}) {
@@ -669,7 +676,9 @@ void caseCamera() {
     const ref::StarAnnulus star;
     const auto R_obj = ref::matMul(ref::rotY(15.0 * kDeg), ref::rotX(25.0 * kDeg));
     for (const auto& set : sets) {
-        if (set.name == std::string("skew")) continue;
+        // The reference outline models Brown-Conrady only; the longer models are rendered against
+        // OpenCV in dicraster-core-tests (DistortionRender).
+        if (set.name == std::string("skew") || set.d.size() > 5) continue;
         ref::Pinhole p;
         p.fx = p.fy = f_mm / kPixelMm;
         p.cx = (RW - 1) / 2.0 + 3.3;

@@ -50,37 +50,31 @@ dicraster::Mesh coreMesh(const ref::RefMesh& m, double value) {
     return out;
 }
 
-// An inadmissible element must be reported per element. RenderReport has no such counter yet;
-// pick it up under the names an engine fix is likely to use, and count `degenerate` (skipped).
-template <class R>
-std::int64_t inadmissibleCount(const R& r) {
-    std::int64_t n = r.degenerate;
-    if constexpr (requires { r.inadmissible; }) n += r.inadmissible;
-    if constexpr (requires { r.inadmissible_elements; }) n += r.inadmissible_elements;
-    return n;
+// An inadmissible element must be reported per element: the list must agree with the count, and
+// `degenerate` (skipped: zero projected area) is counted with it.
+std::int64_t inadmissibleCount(const dicraster::RenderReport& r) {
+    if (static_cast<std::int64_t>(r.inadmissible_elements.size()) != r.inadmissible) return -1;
+    return r.degenerate + r.inadmissible;
 }
 
 // --- Core's solver on a dense parent grid, seeded as the renderer seeds it --------------------------
 struct SolverStats {
-    std::int64_t points = 0, recovered = 0, escaped = 0;
+    std::int64_t points = 0, recovered = 0, escaped = 0, fold_points = 0;
     double max_reproj = 0.0;
 };
 
-// The renderer's order (kernels/newton_projected_residual.hpp, geometry.cpp affineSeed): the
-// element's affine inverse (corners for triangles, the bilinear map linearised at the projected
-// centroid for quadrilaterals), clamped into the domain; then, unless Newton escaped, the centroid
-// and fixed fallback seeds.
+// Core's inverse map as the renderer runs it (dicraster::ElementInverse: the affine seed, the
+// centroid and fallback seeds, and the sub-cells of an element that reaches the camera plane or
+// whose projection may fold, nearest root), on a dense parent grid: every grid point that projects
+// onto the sensor must be found again, i.e. a root must be returned that reprojects onto it (the
+// nearest one where several sheets cover the point).
 template <dicraster::ElementType T>
 void solverElement(Elem e, const P3* x, const ref::Pinhole& cam, int W, int H, int n, SolverStats& st) {
     using Tr = dicraster::ElementTraits<T>;
     dicraster::ClipNodes<T> clip;
-    double qx[9], qy[9];
     for (int i = 0; i < Tr::kNodes; ++i) {
         const P3 c = ref::toCamera(cam, x[i]);
         clip.X[i] = c.x, clip.Y[i] = c.y, clip.W[i] = c.z;
-        if (!(c.z > 0.0)) return;  // culled by the renderer: nothing to measure here
-        qx[i] = cam.fx * c.x / c.z + cam.skew * c.y / c.z + cam.cx;
-        qy[i] = cam.fy * c.y / c.z + cam.cy;
     }
     const dicraster::RenderOptions o;
     dicraster::NewtonSettings ns{.step_tolerance = o.step_tolerance,
@@ -88,19 +82,7 @@ void solverElement(Elem e, const P3* x, const ref::Pinhole& cam, int W, int H, i
                                  .det_tolerance = o.det_tolerance,
                                  .max_iterations = o.max_newton_iterations,
                                  .focal = std::max(cam.fx, cam.fy)};
-    double ax, ay, bx, by, ox, oy;
-    if (Tr::kTriangle) {
-        ax = qx[1] - qx[0], ay = qy[1] - qy[0], bx = qx[2] - qx[0], by = qy[2] - qy[0], ox = qx[0], oy = qy[0];
-    } else {
-        ax = 0.25 * (qx[1] + qx[2] - qx[0] - qx[3]), ay = 0.25 * (qy[1] + qy[2] - qy[0] - qy[3]);
-        bx = 0.25 * (qx[2] + qx[3] - qx[0] - qx[1]), by = 0.25 * (qy[2] + qy[3] - qy[0] - qy[1]);
-        const P3 c = ref::toCamera(cam, ref::mapPoint(e, x, 0.0, 0.0));
-        ox = cam.fx * c.x / c.z + cam.skew * c.y / c.z + cam.cx, oy = cam.fy * c.y / c.z + cam.cy;
-    }
-    const double det = ax * by - bx * ay;
-    const double tri_seeds[6][2] = {{0.1, 0.1}, {0.8, 0.1}, {0.1, 0.8}, {0.45, 0.1}, {0.45, 0.45}, {0.1, 0.45}};
-    const double quad_seeds[8][2] = {{-0.8, -0.8}, {0.8, -0.8}, {0.8, 0.8}, {-0.8, 0.8},
-                                     {0.0, -0.8},  {0.8, 0.0},  {0.0, 0.8}, {-0.8, 0.0}};
+    const dicraster::ElementInverse<T> inverse(clip, ns, o.domain_tolerance);
     const double h = Tr::kTriangle ? 1.0 / n : 2.0 / n;
     for (int i = 0; i <= n; ++i)
         for (int j = 0; j <= n; ++j) {
@@ -114,30 +96,26 @@ void solverElement(Elem e, const P3* x, const ref::Pinhole& cam, int W, int H, i
             const P3 c = ref::toCamera(cam, w);
             const double xn = c.x / c.z, yn = c.y / c.z;
             const double iqx = cam.fx * xn + cam.skew * yn + cam.cx, iqy = cam.fy * yn + cam.cy;
-            double sx = Tr::kCentroid[0], sy = Tr::kCentroid[1];
-            if (std::fabs(det) > 0.0 && std::isfinite(det)) {
-                sx = (by * (iqx - ox) - bx * (iqy - oy)) / det;
-                sy = (-ay * (iqx - ox) + ax * (iqy - oy)) / det;
-                if (!Tr::kTriangle) {
-                    sx = std::clamp(sx, -1.0, 1.0), sy = std::clamp(sy, -1.0, 1.0);
-                } else {
-                    sx = std::max(sx, 0.0), sy = std::max(sy, 0.0);
-                    if (sx + sy > 1.0) {
-                        const double s = sx + sy;
-                        sx /= s, sy /= s;
-                    }
+            // A point on a fold (the view ray tangent to the surface, own derivatives) has no
+            // isolated root: the projected Jacobian vanishes there. Not counted.
+            {
+                double dxi[9], deta[9];
+                shapeDerivatives(e, xi0, eta0, dxi, deta);
+                P3 a, b;
+                for (int k = 0; k < Tr::kNodes; ++k) {
+                    const P3 q = ref::toCamera(cam, x[k]);
+                    a.x += dxi[k] * q.x, a.y += dxi[k] * q.y, a.z += dxi[k] * q.z;
+                    b.x += deta[k] * q.x, b.y += deta[k] * q.y, b.z += deta[k] * q.z;
+                }
+                const P3 nrm{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+                const double len = std::sqrt((nrm.x * nrm.x + nrm.y * nrm.y + nrm.z * nrm.z) * (c.x * c.x + c.y * c.y + c.z * c.z));
+                if (!(std::fabs(nrm.x * c.x + nrm.y * c.y + nrm.z * c.z) > 1e-7 * len)) {
+                    ++st.fold_points;
+                    continue;
                 }
             }
             ++st.points;
-            auto r = dicraster::solveProjectedResidual<T>(clip, xn, yn, sx, sy, ns);
-            if (!r.converged && !r.escaped) {
-                r = dicraster::solveProjectedResidual<T>(clip, xn, yn, Tr::kCentroid[0], Tr::kCentroid[1], ns);
-                const int count = Tr::kTriangle ? 6 : 8;
-                for (int f = 0; !r.converged && f < count; ++f) {
-                    const double* sd = Tr::kTriangle ? tri_seeds[f] : quad_seeds[f];
-                    r = dicraster::solveProjectedResidual<T>(clip, xn, yn, sd[0], sd[1], ns);
-                }
-            }
+            const auto r = inverse.solve(xn, yn);
             if (r.escaped && !r.converged) ++st.escaped;
             if (!r.converged || !ref::insideParent(e, r.xi, r.eta, 1e-10)) continue;
             const P3 back = ref::toCamera(cam, ref::mapPoint(e, x, r.xi, r.eta));
@@ -145,7 +123,8 @@ void solverElement(Elem e, const P3* x, const ref::Pinhole& cam, int W, int H, i
             const double bqy = cam.fy * back.y / back.z + cam.cy;
             const double eps = std::hypot(bqx - iqx, bqy - iqy);
             st.max_reproj = std::max(st.max_reproj, eps);
-            if (eps < 1e-6) ++st.recovered;
+            if (eps < 1e-6 && back.z <= c.z * (1.0 + 1e-9) + 1e-9) ++st.recovered;
+            else if (std::getenv("DICRASTER_HARD_DEBUG")) std::printf("    unrecovered (%g, %g): got (%g, %g) eps %g z %g vs %g conv %d\n", xi0, eta0, r.xi, r.eta, eps, back.z, c.z, r.converged);
         }
 }
 
@@ -388,6 +367,11 @@ Outcome evaluate(const Case& c) {
                 reproj == 0.0 ? "0" : fmt("%.1e", reproj).c_str(), report, out.pass ? "PASS" : "FAIL",
                 c.expect == Expect::Report ? "[report]" : "",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (std::getenv("DICRASTER_HARD_PATHS"))
+        std::printf("    paths: linear %lld, bilinear %lld, subdivided %lld, tested %lld, overlaps %lld\n",
+                    static_cast<long long>(rep.linear_elements), static_cast<long long>(rep.bilinear_elements),
+                    static_cast<long long>(rep.subdivided_elements), static_cast<long long>(rep.samples_tested),
+                    static_cast<long long>(rep.tile_overlaps));
     if (std::getenv("DICRASTER_HARD_TIMING"))
         std::printf("    timing: render %.2f s, splat %.2f s (%lld solves)\n", rep.geometry_seconds + rep.raster_seconds,
                     sref.seconds, static_cast<long long>(sref.solves));
@@ -427,13 +411,12 @@ void familyBulge(bool quick, std::vector<Outcome>& out) {
                 "< 1e-8 px) and the forward-sampling reference; solver: 81^2 parent grid. Past f* the element\n"
                 "is inadmissible: it must be reported per element and nothing may be rendered wrongly.\n"
                 "Columns: Report b/d/n/i = behind_camera / degenerate+inadmissible / newton_failures / invalid.");
-    // Quick: rows that pass with today's engine.
     const double factors[] = {0.25, 0.5, 0.75, 0.9, 0.99, 0.999, 1.05, 1.25};
-    // Quick: admissible rows up to 0.999 f* (they pass); past f* nothing is reported today.
+    // Quick: admissible rows near the limit and the first inadmissible one (reported per element).
     for (int k = 0; k < 3; ++k)
         for (int d = 0; d < 2; ++d)
             for (double f : factors) {
-                const bool in_quick = f == 0.5 || f == 0.99 || f == 0.999;
+                const bool in_quick = f == 0.5 || f == 0.99 || f == 0.999 || f == 1.05;
                 if (quick && !in_quick) continue;
                 const double frac = f * limit[k][d] * (d == 0 ? 1.0 : -1.0);
                 const auto planar = bulgedElement(elems[k], frac);
@@ -458,14 +441,14 @@ int runHardCases(bool quick) {
     const auto t0 = std::chrono::steady_clock::now();
     std::printf("dicraster-verify --hard%s: issue 5's hard-case suite.\n", quick ? " --quick" : "");
     if (quick)
-        std::printf("QUICK SUBSET (make test): only the rows that pass with today's engine; the failing rows\n"
-                    "are in the full run, `dicraster-verify --hard`.\n");
+        std::printf("QUICK SUBSET (make test): a cheap selection of every family's rows; the full suite is\n"
+                    "`dicraster-verify --hard`.\n");
     std::vector<Outcome> out;
     using Family = void (*)(bool, std::vector<Outcome>&);
     const std::pair<const char*, Family> families[] = {
         {"bulge", familyBulge},         {"grazing", familyGrazing},       {"camera plane", familyCameraPlane},
         {"distortion", familyDistortion}, {"scale", familyScale},         {"depth fight", familyDepthFight},
-        {"self-occlusion", familySelfOcclusion}};
+        {"self-occlusion", familySelfOcclusion}, {"tolerance", familyTolerance}};
     for (const auto& [name, fn] : families) {
         const auto tf = std::chrono::steady_clock::now();
         try {

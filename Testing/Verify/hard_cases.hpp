@@ -18,7 +18,7 @@
 
 namespace verify::hard {
 
-// Entry point: the whole suite, or with `quick` the subset that today's engine passes (make test).
+// Entry point: the whole suite, or with `quick` a cheap selection of each family (make test).
 // Returns the number of failed rows.
 int runHardCases(bool quick);
 
@@ -85,7 +85,7 @@ struct Case {
     bool winding = true;     // also check against the boundary-polygon winding mask (one-to-one)
     bool splat = true;       // forward-sampling reference (else the winding mask is the reference)
     bool solver = true;      // Core's solver on a dense parent grid
-    bool quick = false;      // part of --hard --quick (passes today)
+    bool quick = false;      // part of --hard --quick
     double min_det = 0.0;    // independent min det J (reported), NaN = n/a
     bool admissible = true;
     double area = -1.0;      // analytic (Green) projected area in px^2, < 0 = n/a
@@ -126,6 +126,7 @@ void familyDistortion(bool quick, std::vector<Outcome>& out);
 void familyScale(bool quick, std::vector<Outcome>& out);
 void familyDepthFight(bool quick, std::vector<Outcome>& out);
 void familySelfOcclusion(bool quick, std::vector<Outcome>& out);
+void familyTolerance(bool quick, std::vector<Outcome>& out);  // hard_tolerance.cpp
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;

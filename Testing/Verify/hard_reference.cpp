@@ -89,7 +89,7 @@ std::vector<P2> bulgedElement(Elem e, double f) {
     const int c = ref::cornerCount(e);
     P2 g;
     for (int k = 0; k < c; ++k) g.x += p[k].x / c, g.y += p[k].y / c;
-    for (int k = c; k < 2 * c; ++k) {
+    for (int k = c; k < std::min(2 * c, static_cast<int>(p.size())); ++k) {  // linear elements: none
         const double dx = p[k].x - g.x, dy = p[k].y - g.y, d = std::hypot(dx, dy);
         p[k].x += f * dx / d;
         p[k].y += f * dy / d;

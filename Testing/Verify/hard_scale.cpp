@@ -231,9 +231,8 @@ void familySelfOcclusion(bool quick, std::vector<Outcome>& out) {
                             {Elem::Tri6, false, 0.6},  {Elem::Quad9, true, 0.5},  {Elem::Quad8, true, 1.0}};
     for (const auto& sh : shells)
         for (double phi : {60.0, 75.0, 85.0, 90.0, 100.0, 120.0}) {
-            // Quick: the views that pass today (60 and 120 deg; domes also at 100 deg).
-            const bool in_quick = !(sh.e == Elem::Tri6) && !(sh.twist && sh.h > 0.75) &&
-                                  (phi == 60.0 || phi == 120.0 || (!sh.twist && phi == 100.0));
+            // Quick: both sides and the edge-on view (the twist's fold runs through the element).
+            const bool in_quick = phi == 60.0 || phi == 90.0 || phi == 120.0;
             if (quick && !in_quick) continue;
             const double a = 1.0;
             auto planar = bulgedElement(sh.e, 0.0);

@@ -97,16 +97,16 @@ void familyGrazing(bool quick, std::vector<Outcome>& out) {
 // =====================================================================================================
 void familyCameraPlane(bool quick, std::vector<Outcome>& out) {
     printHeader("Camera plane: elements crossing z = 0, curved edges reaching towards it, edge-on elements",
-                "384 x 384, SS = 2. Crossing: a 200 mm quad8/tri6 plate tilted 70 deg about x with its centroid\n"
-                "at z = 50 mm (part of it behind the camera). Today's engine culls it (behind_camera): the\n"
-                "[report] row checks that it is counted and nothing is drawn wrongly, the recover row that its\n"
-                "visible part is drawn (the reference keeps roots with z > 0 only). Near: every node and the\n"
+                "384 x 384, SS = 2. Crossing: a 200 mm quad8/tri6/quad9 (and tri3/quad4) plate tilted 70 deg\n"
+                "about x with its centroid at z = 50 mm (part of it behind the camera): its visible part must be\n"
+                "drawn (the reference keeps roots with z > 0 only). Near: every node and the\n"
                 "whole element in front (min z = 20 mm), but the projected Bezier control point of one curved\n"
                 "edge is behind the camera. Edge-on: planar element in a plane through the optical centre.");
     // Crossing z = 0.
-    for (Elem e : {Elem::Quad8, Elem::Tri6, Elem::Quad9}) {
-        for (Expect ex : {Expect::Report, Expect::Recover}) {
-            const bool in_quick = ex == Expect::Report;
+    for (Elem e : {Elem::Quad8, Elem::Tri6, Elem::Quad9, Elem::Tri3, Elem::Quad4}) {
+        {
+            const Expect ex = Expect::Recover;
+            const bool in_quick = e == Elem::Quad8 || e == Elem::Tri3;
             if (quick && !in_quick) continue;
             Case c;
             c.family = "crossing z=0";
@@ -135,7 +135,7 @@ void familyCameraPlane(bool quick, std::vector<Outcome>& out) {
     // Curved edge towards the camera: corners at z = 60, the midside node of edge 0 at z_m.
     for (Elem e : {Elem::Quad8, Elem::Quad9, Elem::Tri6}) {
         for (double zm : {35.0, 20.0}) {
-            const bool in_quick = zm > 30.0;
+            const bool in_quick = true;
             if (quick && !in_quick) continue;
             auto planar = bulgedElement(e, 0.0);
             std::vector<P3> nodes;

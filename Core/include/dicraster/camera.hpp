@@ -1,5 +1,5 @@
 // The calibrated camera of sec. 2.2: OpenCV extrinsics, pinhole intrinsics with skew, and
-// Brown–Conrady lens distortion (distortion.hpp).
+// OpenCV's lens distortion: Brown–Conrady, rational, thin prism, tilted sensor (distortion.hpp).
 //
 // Conventions (identical to OpenCV, so a real calibration is usable unchanged):
 //   x_cam = R * x_world + t, camera x right, y down, z forward (along the view ray);
@@ -36,7 +36,7 @@ struct InverseResult {
 class Camera {
 public:
     // Throws InputError for a zero-size sensor, non-positive or non-finite focal lengths, a
-    // non-orthonormal R, non-finite parameters, or distortion coefficients that are not implemented.
+    // non-orthonormal R or non-finite parameters (the Distortion has validated its coefficients).
     Camera(int width, int height, const Intrinsics& intrinsics, const Pose& pose,
            Distortion distortion = {});
 
@@ -63,7 +63,8 @@ public:
     // World point to distorted pixel; empty when the point is not in front of the camera.
     std::optional<Vec2> project(const Vec3& world) const;
 
-    // Inverse chain (eq. 15–18). For an undistorted camera this is exact and skips the solve.
+    // Inverse chain (eq. 15–18). For an undistorted camera this is exact and skips the solve;
+    // otherwise Distortion::undistort decides validity (unfolded branch only).
     InverseResult normalisedFromPixel(const Vec2& pixel) const;
 
 private:

@@ -9,6 +9,7 @@
 #include <dicraster/math.hpp>
 
 #include <cmath>
+#include <vector>
 
 namespace dicraster {
 
@@ -120,5 +121,32 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         last = len < s.step_tolerance;  // evaluate once more at the final point, then stop
     }
 }
+
+// The renderer's whole inverse map for one element (geometry.cpp), for use outside the raster
+// loop: the same affine seed, centroid and fallback seeds, and — for an element that reaches the
+// camera plane or whose projection may fold — the same sub-cells, each with its own seed (several
+// where a cell may still fold). solve() runs Newton from each and returns the root nearest the
+// camera inside the parent domain enlarged by domain_tolerance (converged = false: none), in
+// the element's parent coordinates. For tri6, quad4, quad8 and quad9.
+template <ElementType T>
+class ElementInverse {
+public:
+    ElementInverse(const ClipNodes<T>& nodes, const NewtonSettings& settings, double domain_tolerance = 1e-10);
+    InverseMapResult solve(double xn, double yn) const;
+    bool subdivided() const { return !cells_.empty(); }
+
+private:
+    struct Cell {
+        ClipNodes<T> clip;
+        double seed[6];  // affine inverse in normalised coordinates
+        double map[6];   // cell -> element parent coordinates
+        bool folded;
+    };
+    ClipNodes<T> nodes_;
+    NewtonSettings settings_;
+    double domain_tolerance_;
+    double seed_[6];
+    std::vector<Cell> cells_;
+};
 
 }  // namespace dicraster

@@ -35,6 +35,14 @@ struct RenderOptions {
     double det_tolerance = 1e-12;
     double domain_tolerance = 1e-10;
     int max_newton_iterations = 24;
+    // SetMaximumGeometricError: the largest error, in pixels, that the renderer may make in where
+    // it shows a material point (geometry, and with it every interpolated attribute and uv: the
+    // shading is evaluated at the parent coordinate the approximation shows) in exchange for speed.
+    // 0 (the default) = exact: every curved element goes through Newton. With a tolerance, each
+    // element takes the cheapest pathway whose proven error bound is below it: k-fold linear
+    // subdivision into triangles (the tri3 kernel; k from the bound, up to 8), the bilinear quad4 of
+    // a quadratic quadrilateral's corners, else Newton. Bounds: Core/src/pathways.hpp. >= 0, finite.
+    double max_geometric_error_px = 0.0;
 };
 
 // One rendered camera frame. Row 0 is the top of the sensor (OpenCV's row v = 0).
@@ -55,10 +63,27 @@ struct Image {
     }
 };
 
+// Why an element is not rendered although it is in front of the camera.
+enum class InadmissibleReason : std::uint8_t {
+    // det J <= 0 somewhere in the parent domain: the surface folds over or degenerates there.
+    // det J is the element's Jacobian projected on its own normal at the parent centroid,
+    // (x_xi x x_eta) . n_c; decided by Bernstein bounds (geometry.cpp, pathways.hpp).
+    NonPositiveJacobian,
+    // The element reaches through the camera plane so close to the optical centre that no finite
+    // subdivision separates its visible part from the part behind the camera.
+    CameraPlane,
+};
+
+struct InadmissibleElement {
+    std::int32_t mesh = 0;     // index into Scene::meshes
+    std::int64_t element = 0;  // index in that mesh
+    InadmissibleReason reason = InadmissibleReason::NonPositiveJacobian;
+};
+
 // What the renderer did with the elements: nothing is dropped silently.
 struct RenderReport {
     std::int64_t elements = 0;            // elements in the scene
-    std::int64_t behind_camera = 0;       // culled: a node at or behind the camera plane
+    std::int64_t behind_camera = 0;       // culled: entirely at or behind the camera plane
     std::int64_t back_facing = 0;         // culled by sec. 3.2's back-face test
     std::int64_t off_sensor = 0;          // culled: hull misses every tile
     std::int64_t degenerate = 0;          // skipped: zero projected area / det J <= 0 everywhere
@@ -67,6 +92,19 @@ struct RenderReport {
     std::int64_t samples_tested = 0;      // sensor points that reached the exact test
     std::int64_t newton_failures = 0;     // Newton did not converge inside the hull
     std::int64_t invalid_sensor_points = 0;  // distortion inverse failed or folds (camera)
+    // Inadmissible elements (not rendered, listed in inadmissible_elements in scene order).
+    std::int64_t inadmissible = 0;
+    std::vector<InadmissibleElement> inadmissible_elements;
+    // Pathways of the rasterised elements (sec. "model only what a scene needs"): drawn as one or
+    // more linear triangles (exactly straight, or within max_geometric_error_px), as the bilinear
+    // quad4 of their corners (exact or within tolerance), or split into sub-cells each solved by
+    // Newton because the element reaches behind the camera plane or its projection folds
+    // (self-occlusion: the nearest sheet wins). The rest go through Newton whole.
+    std::int64_t linear_elements = 0;
+    std::int64_t bilinear_elements = 0;
+    std::int64_t subdivided_elements = 0;
+    // Tolerance pathways only: the largest proven error bound (px) of the elements that used one.
+    double max_error_bound_px = 0.0;
     double geometry_seconds = 0.0;
     double raster_seconds = 0.0;
 };

@@ -38,7 +38,8 @@ public:
     Texture() = default;
     // Texels row-major, row 0 first (t = 0), channels interleaved; values in the caller's units
     // (e.g. 0–255 for an 8-bit image). Throws InputError for a zero size, a channel count other
-    // than 1 or 3, a size mismatch or a non-finite texel (naming its index).
+    // than 1 or 3, a size mismatch, or a texel that is non-finite or above 1e300 in magnitude
+    // (naming its index).
     Texture(int width, int height, int channels, std::vector<double> texels);
 
     template <class T>

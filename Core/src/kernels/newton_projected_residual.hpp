@@ -54,6 +54,27 @@ inline void affineStart(const PreparedElement<T>& el, double qx, double qy, doub
     }
 }
 
+// Half-open sub-sample index box of a tile.
+struct SampleBox {
+    int x0, y0, x1, y1;
+    bool empty() const { return x0 >= x1 || y0 >= y1; }
+};
+
+// Seeds, in a sub-cell's own coordinates, of a cell whose projection may still fold: Newton from
+// each, the nearest root wins.
+template <ElementType T>
+constexpr auto foldSeeds() {
+    // The nodes' positions and the centre: two roots near a fold lie on either side of it, and
+    // the nearest may sit on the cell's (the element's) boundary.
+    if constexpr (ElementTraits<T>::kTriangle) {
+        return std::array<std::array<double, 2>, 7>{
+            {{1.0 / 3.0, 1.0 / 3.0}, {0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}, {0.5, 0.0}, {0.5, 0.5}, {0.0, 0.5}}};
+    } else {
+        return std::array<std::array<double, 2>, 9>{{{0.0, 0.0}, {-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0},
+                                                     {0.0, -1.0}, {1.0, 0.0}, {0.0, 1.0}, {-1.0, 0.0}}};
+    }
+}
+
 // The element's hull and affine seed as the SIMD hull pass takes them (simd/hull_compact.hpp).
 template <ElementType T>
 HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
@@ -72,15 +93,34 @@ HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
     return row;
 }
 
+// x . (x_xi x x_eta) at a parent point: < 0 where the surface faces the camera.
+template <ElementType G>
+double facing(const ClipNodes<G>& c, double xi, double eta) {
+    constexpr int n = ElementTraits<G>::kNodes;
+    double N[n], dxi[n], deta[n];
+    ElementTraits<G>::shape(xi, eta, N);
+    ElementTraits<G>::shapeDerivatives(xi, eta, dxi, deta);
+    Vec3 p = Vec3::Zero(), a = Vec3::Zero(), b = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+        const Vec3 v(c.X[i], c.Y[i], c.W[i]);
+        p += N[i] * v, a += dxi[i] * v, b += deta[i] * v;
+    }
+    return p.dot(a.cross(b));
+}
+
 // Three stages (sec. 3.5), so that SIMD lanes stay full: the hull test compacts the points that
 // pass into a batch, Newton solves the batch (SIMD across points, or the scalar reference), and
 // the converged points go through the domain and depth tests. The rare point whose Newton does not
 // converge from the affine seed is retried serially from the centroid and the fallback seeds.
 // G is the element whose shape functions describe the geometry: T itself, or quad4 for a reduced
-// quad8/quad9 (same parent domain, same parent coordinates, fewer nodes).
+// quad8/quad9 (same parent domain, same parent coordinates, fewer nodes). With `map`, `el` is a
+// sub-cell (Pathway::Cells) and its roots are mapped back into the element's parent domain;
+// `folded`: several seeds per point and the nearest root.
 template <ElementType T, ElementType G>
-void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, const Overlap& o, std::int32_t k,
-                     const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s) {
+void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, const SampleBox& o, std::int32_t k,
+                     const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s,
+                     const CellMap* map = nullptr, bool folded = false, bool cull = false) {
+    if (o.empty()) return;
     constexpr auto seeds = fallbackSeeds<T>();
     constexpr double cxi = ElementTraits<T>::kCentroid[0], ceta = ElementTraits<T>::kCentroid[1];
     bool use_fan = el.hull.use_fan;
@@ -92,9 +132,13 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
         for (std::size_t c : corners) all = all && insideFan(el.hull, s.samples.qx[c], s.samples.qy[c]);
         use_fan = !all;
     }
+    const bool box_test = map != nullptr && !use_fan;
+    const Box2& b = el.box;
     NewtonBatch& batch = s.batch;
     batch.clear();
-    if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD hull pass
+    // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar).
+    const bool simd_hull = simd && s.samples.regular && !box_test;
+    if (simd_hull) {
         const HullRow row = hullRow(el, use_fan);
         for (int j = o.y0; j < o.y1; ++j) {
             const std::size_t t = s.index(o.x0, j);
@@ -102,12 +146,15 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
                            s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
         }
     }
-    for (int j = o.y0; j < o.y1 && !(simd && s.samples.regular); ++j) {
+    for (int j = o.y0; j < o.y1 && !simd_hull; ++j) {
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);
             if (!s.samples.valid[t]) continue;
             const double qx = s.samples.qx[t], qy = s.samples.qy[t];
             if (use_fan && !insideFan(el.hull, qx, qy)) continue;
+            if (box_test && (qx < b.x0 - kHullTolerancePx || qx > b.x1 + kHullTolerancePx ||
+                             qy < b.y0 - kHullTolerancePx || qy > b.y1 + kHullTolerancePx))
+                continue;
             // Start from the element's affine inverse, clamped into the parent domain: exact for an
             // affine image, within a few hundredths otherwise, so Newton needs one or two steps and
             // the result does not depend on the order in which samples are visited.
@@ -124,18 +171,36 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     for (std::size_t q = 0; q < batch.count; ++q) {
         const std::size_t t = batch.sample[q];
         double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
-        if (batch.converged[q] < 0.0) continue;  // escaped: heading for a root off the element
-        if (batch.converged[q] == 0.0) {
+        bool found = batch.converged[q] > 0.0;
+        // < 0: escaped, heading for a root off the element. A folded cell tries its own seeds below.
+        if (batch.converged[q] == 0.0 && !folded) {
             InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
             for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)
                 r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
-            if (!r.converged) {
+            if (r.converged) {
+                xi = r.xi, eta = r.eta, depth = r.depth, found = true;
+            } else {
                 ++s.counters.newton_failures;
-                continue;
             }
-            xi = r.xi, eta = r.eta, depth = r.depth;
         }
-        if (!insideParentDomain<T>(xi, eta, domain_tolerance)) continue;
+        // With back faces culled, a folded cell (one fold curve between its front- and back-facing
+        // sheets) shows its front-facing root: once found, no other seed can beat it.
+        if (found && folded && cull && !(facing<G>(clip, xi, eta) < 0.0)) found = false;
+        const bool settled = found && folded && cull;
+        if (found && map) map->apply(xi, eta, xi, eta);
+        if (found && !insideParentDomain<T>(xi, eta, domain_tolerance)) found = false;
+        if (folded && !settled) {
+            for (const auto& sd : foldSeeds<T>()) {
+                const InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], sd[0], sd[1], settings);
+                if (!r.converged || (found && !(r.depth < depth))) continue;
+                if (cull && !(facing<G>(clip, r.xi, r.eta) < 0.0)) continue;
+                double rx = r.xi, ry = r.eta;
+                if (map) map->apply(rx, ry, rx, ry);
+                if (!insideParentDomain<T>(rx, ry, domain_tolerance)) continue;
+                xi = rx, eta = ry, depth = r.depth, found = true;
+            }
+        }
+        if (!found) continue;
         if (!(depth < s.depth[t])) continue;
         s.depth[t] = depth;
         s.winner[t] = k;
@@ -145,10 +210,11 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
 }
 
 template <ElementType T>
-void coverNewton(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, const NewtonSettings& settings,
+void coverNewton(const PreparedElement<T>& el, const Overlap& ov, std::int32_t k, const NewtonSettings& settings,
                  double domain_tolerance, bool simd, TileScratch& s) {
+    const SampleBox o{ov.x0, ov.y0, ov.x1, ov.y1};
     if constexpr (T == ElementType::Quad8 || T == ElementType::Quad9) {
-        if (el.reduced) {
+        if (el.path == Pathway::Quad4) {
             ClipNodes<ElementType::Quad4> corners;
             for (int i = 0; i < 4; ++i)
                 corners.X[i] = el.clip.X[i], corners.Y[i] = el.clip.Y[i], corners.W[i] = el.clip.W[i];
