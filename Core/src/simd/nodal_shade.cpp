@@ -115,47 +115,23 @@ HWY_INLINE std::size_t uvRow(const double* attr, const double* xi_p, const doubl
     return count;
 }
 
-void ShadeNodalRowTri3(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                       std::int32_t k, double* v) {
-    shadeRow<ElementType::Tri3>(a, x, e, w, n, k, v);
-}
-void ShadeNodalRowTri6(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                       std::int32_t k, double* v) {
-    shadeRow<ElementType::Tri6>(a, x, e, w, n, k, v);
-}
-void ShadeNodalRowQuad4(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                        std::int32_t k, double* v) {
-    shadeRow<ElementType::Quad4>(a, x, e, w, n, k, v);
-}
-void ShadeNodalRowQuad8(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                        std::int32_t k, double* v) {
-    shadeRow<ElementType::Quad8>(a, x, e, w, n, k, v);
-}
-void ShadeNodalRowQuad9(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                        std::int32_t k, double* v) {
-    shadeRow<ElementType::Quad9>(a, x, e, w, n, k, v);
-}
-
-std::size_t UvRowTri3(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                     std::int32_t k, std::size_t first, double* u, double* v, std::size_t* t) {
-    return uvRow<ElementType::Tri3>(a, x, e, w, n, k, first, u, v, t);
-}
-std::size_t UvRowTri6(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                     std::int32_t k, std::size_t first, double* u, double* v, std::size_t* t) {
-    return uvRow<ElementType::Tri6>(a, x, e, w, n, k, first, u, v, t);
-}
-std::size_t UvRowQuad4(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                     std::int32_t k, std::size_t first, double* u, double* v, std::size_t* t) {
-    return uvRow<ElementType::Quad4>(a, x, e, w, n, k, first, u, v, t);
-}
-std::size_t UvRowQuad8(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                     std::int32_t k, std::size_t first, double* u, double* v, std::size_t* t) {
-    return uvRow<ElementType::Quad8>(a, x, e, w, n, k, first, u, v, t);
-}
-std::size_t UvRowQuad9(const double* a, const double* x, const double* e, const std::int32_t* w, std::size_t n,
-                     std::int32_t k, std::size_t first, double* u, double* v, std::size_t* t) {
-    return uvRow<ElementType::Quad9>(a, x, e, w, n, k, first, u, v, t);
-}
+// HWY_EXPORT needs one named, non-template function per kernel: one pair per element type.
+#define DICRASTER_NODAL_ROW_KERNELS(T)                                                                        \
+    void ShadeNodalRow##T(const double* a, const double* x, const double* e, const std::int32_t* w,          \
+                          std::size_t n, std::int32_t k, double* v) {                                      \
+        shadeRow<ElementType::T>(a, x, e, w, n, k, v);                                                      \
+    }                                                                                                       \
+    std::size_t UvRow##T(const double* a, const double* x, const double* e, const std::int32_t* w,           \
+                         std::size_t n, std::int32_t k, std::size_t first, double* u, double* v,           \
+                         std::size_t* t) {                                                                  \
+        return uvRow<ElementType::T>(a, x, e, w, n, k, first, u, v, t);                                    \
+    }
+DICRASTER_NODAL_ROW_KERNELS(Tri3)
+DICRASTER_NODAL_ROW_KERNELS(Tri6)
+DICRASTER_NODAL_ROW_KERNELS(Quad4)
+DICRASTER_NODAL_ROW_KERNELS(Quad8)
+DICRASTER_NODAL_ROW_KERNELS(Quad9)
+#undef DICRASTER_NODAL_ROW_KERNELS
 
 }  // namespace dicraster::detail::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
@@ -165,57 +141,28 @@ namespace dicraster::detail {
 
 static_assert(HWY_MAX_BYTES / sizeof(double) <= kUvRowPadding);
 
-HWY_EXPORT(ShadeNodalRowTri3);
-HWY_EXPORT(ShadeNodalRowTri6);
-HWY_EXPORT(ShadeNodalRowQuad4);
-HWY_EXPORT(ShadeNodalRowQuad8);
-HWY_EXPORT(ShadeNodalRowQuad9);
-HWY_EXPORT(UvRowTri3);
-HWY_EXPORT(UvRowTri6);
-HWY_EXPORT(UvRowQuad4);
-HWY_EXPORT(UvRowQuad8);
-HWY_EXPORT(UvRowQuad9);
-
-template <ElementType T>
-void shadeNodalRow(const double* attr, const double* xi, const double* eta, const std::int32_t* winner, std::size_t n,
-                   std::int32_t k, double* value) {
-    if constexpr (T == ElementType::Tri3) HWY_DYNAMIC_DISPATCH(ShadeNodalRowTri3)(attr, xi, eta, winner, n, k, value);
-    if constexpr (T == ElementType::Tri6) HWY_DYNAMIC_DISPATCH(ShadeNodalRowTri6)(attr, xi, eta, winner, n, k, value);
-    if constexpr (T == ElementType::Quad4) HWY_DYNAMIC_DISPATCH(ShadeNodalRowQuad4)(attr, xi, eta, winner, n, k, value);
-    if constexpr (T == ElementType::Quad8) HWY_DYNAMIC_DISPATCH(ShadeNodalRowQuad8)(attr, xi, eta, winner, n, k, value);
-    if constexpr (T == ElementType::Quad9) HWY_DYNAMIC_DISPATCH(ShadeNodalRowQuad9)(attr, xi, eta, winner, n, k, value);
-}
-
-template void shadeNodalRow<ElementType::Tri3>(const double*, const double*, const double*, const std::int32_t*,
-                                               std::size_t, std::int32_t, double*);
-template void shadeNodalRow<ElementType::Tri6>(const double*, const double*, const double*, const std::int32_t*,
-                                               std::size_t, std::int32_t, double*);
-template void shadeNodalRow<ElementType::Quad4>(const double*, const double*, const double*, const std::int32_t*,
-                                                std::size_t, std::int32_t, double*);
-template void shadeNodalRow<ElementType::Quad8>(const double*, const double*, const double*, const std::int32_t*,
-                                                std::size_t, std::int32_t, double*);
-template void shadeNodalRow<ElementType::Quad9>(const double*, const double*, const double*, const std::int32_t*,
-                                                std::size_t, std::int32_t, double*);
-
-template <ElementType T>
-std::size_t uvRow(const double* attr, const double* xi, const double* eta, const std::int32_t* winner, std::size_t n,
-                  std::int32_t k, std::size_t first, double* u, double* v, std::size_t* sample) {
-    if constexpr (T == ElementType::Tri3) return HWY_DYNAMIC_DISPATCH(UvRowTri3)(attr, xi, eta, winner, n, k, first, u, v, sample);
-    if constexpr (T == ElementType::Tri6) return HWY_DYNAMIC_DISPATCH(UvRowTri6)(attr, xi, eta, winner, n, k, first, u, v, sample);
-    if constexpr (T == ElementType::Quad4) return HWY_DYNAMIC_DISPATCH(UvRowQuad4)(attr, xi, eta, winner, n, k, first, u, v, sample);
-    if constexpr (T == ElementType::Quad8) return HWY_DYNAMIC_DISPATCH(UvRowQuad8)(attr, xi, eta, winner, n, k, first, u, v, sample);
-    if constexpr (T == ElementType::Quad9) return HWY_DYNAMIC_DISPATCH(UvRowQuad9)(attr, xi, eta, winner, n, k, first, u, v, sample);
-}
-template std::size_t uvRow<ElementType::Tri3>(const double*, const double*, const double*, const std::int32_t*, std::size_t,
-                                               std::int32_t, std::size_t, double*, double*, std::size_t*);
-template std::size_t uvRow<ElementType::Tri6>(const double*, const double*, const double*, const std::int32_t*, std::size_t,
-                                               std::int32_t, std::size_t, double*, double*, std::size_t*);
-template std::size_t uvRow<ElementType::Quad4>(const double*, const double*, const double*, const std::int32_t*, std::size_t,
-                                               std::int32_t, std::size_t, double*, double*, std::size_t*);
-template std::size_t uvRow<ElementType::Quad8>(const double*, const double*, const double*, const std::int32_t*, std::size_t,
-                                               std::int32_t, std::size_t, double*, double*, std::size_t*);
-template std::size_t uvRow<ElementType::Quad9>(const double*, const double*, const double*, const std::int32_t*, std::size_t,
-                                               std::int32_t, std::size_t, double*, double*, std::size_t*);
+// Each element type's two kernels, exported, dispatched and instantiated.
+#define DICRASTER_NODAL_ROW_DISPATCH(T)                                                                       \
+    HWY_EXPORT(ShadeNodalRow##T);                                                                           \
+    HWY_EXPORT(UvRow##T);                                                                                   \
+    template <>                                                                                             \
+    void shadeNodalRow<ElementType::T>(const double* attr, const double* xi, const double* eta,             \
+                                       const std::int32_t* winner, std::size_t n, std::int32_t k,          \
+                                       double* value) {                                                     \
+        HWY_DYNAMIC_DISPATCH(ShadeNodalRow##T)(attr, xi, eta, winner, n, k, value);                         \
+    }                                                                                                       \
+    template <>                                                                                             \
+    std::size_t uvRow<ElementType::T>(const double* attr, const double* xi, const double* eta,              \
+                                      const std::int32_t* winner, std::size_t n, std::int32_t k,           \
+                                      std::size_t first, double* u, double* v, std::size_t* sample) {      \
+        return HWY_DYNAMIC_DISPATCH(UvRow##T)(attr, xi, eta, winner, n, k, first, u, v, sample);            \
+    }
+DICRASTER_NODAL_ROW_DISPATCH(Tri3)
+DICRASTER_NODAL_ROW_DISPATCH(Tri6)
+DICRASTER_NODAL_ROW_DISPATCH(Quad4)
+DICRASTER_NODAL_ROW_DISPATCH(Quad8)
+DICRASTER_NODAL_ROW_DISPATCH(Quad9)
+#undef DICRASTER_NODAL_ROW_DISPATCH
 
 }  // namespace dicraster::detail
 #endif
