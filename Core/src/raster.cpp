@@ -95,7 +95,17 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
             std::copy(row, row + static_cast<std::size_t>(w) * channels, out);
             continue;
         }
-        for (int px = 0; px < w; ++px)
+        for (int px = 0; px < w; ++px) {
+            // A pixel no element reaches is the background exactly, as in a tile with no element
+            // (fillBackground): the mean of S^2 copies can be an ulp off, and which tiles hold an
+            // element depends on the tile size, which the image must not.
+            bool covered = false;
+            for (int b = 0; b < S && !covered; ++b)
+                for (int a = 0; a < S; ++a) covered = covered || s.winner[s.index(px * S + a, lj + b)] >= 0;
+            if (!covered) {
+                std::fill_n(out + px * channels, channels, ctx.background);
+                continue;
+            }
             for (int c = 0; c < channels; ++c) {
                 double sum = 0.0;
                 for (int b = 0; b < S; ++b) {
@@ -104,6 +114,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                 }
                 out[px * channels + c] = sum * weight;
             }
+        }
     }
     if (!ctx.truth) return;
     for (int py = y0; py < y1; ++py)

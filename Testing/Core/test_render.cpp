@@ -344,6 +344,40 @@ TEST_P(EveryElement, SimdAgreesWithTheScalarReference) {
 
 // The job space renders frames and cameras concurrently but delivers them in order, with the
 // same bits as one Renderer::render per job, whatever the number of jobs in flight.
+// A pixel no element reaches is the background exactly, whatever the tile size: the mean of S^2
+// copies of 0.1 is not 0.1 in doubles, and whether a tile holds an element (resolve) or not
+// (background fill) depends on the tile size (fuzz finding 8).
+TEST(Render, UncoveredPixelsAreTheExactBackgroundForAnyTileSize) {
+    Mesh mesh = gridMesh(ElementType::Quad8, 2, 2, -1, 1, -1, 1, [](double x, double y) {
+        return Vec3(x + 0.1 * y * y, y, 10.0 + 0.05 * x * x);
+    });
+    AnalyticShader shader;
+    shader.function = AnalyticFunction::Linear;
+    shader.parameters = {0.2, 0.5, 0.3, 0, 0, 0};
+    mesh.shader = shader;
+    const Camera camera = frontCamera(48, 40, 60.0, Distortion::brownConrady(-0.1, 0.01, 0.0, 0.0));
+    RenderOptions o = testOptions();
+    o.subsampling = 3;
+    o.background = 0.1;
+    std::vector<Image> images;
+    for (int tile : {1, 5, 0}) {
+        o.tile_size = tile;
+        images.push_back(Renderer(camera, o).render(Scene{{mesh}}).image);
+    }
+    int covered = 0;
+    for (std::size_t p = 0; p < images[0].values.size(); ++p) {
+        for (const Image& im : images) ASSERT_EQ(im.values[p], images[0].values[p]) << "pixel " << p;
+        covered += images[0].element_id[p] >= 0;
+    }
+    EXPECT_GT(covered, 50);
+    for (std::size_t p = 0; p < images[0].values.size(); ++p) {
+        const int col = static_cast<int>(p % 48), row = static_cast<int>(p / 48);
+        // Well outside the 2 x 2 element patch (about +-6 px around the centre at f = 60, z = 10).
+        if (std::abs(col - 23.5) > 12 || std::abs(row - 19.5) > 12)
+            ASSERT_EQ(images[0].values[p], 0.1) << "pixel " << p;
+    }
+}
+
 TEST(Render, JobSpaceMatchesSingleRenders) {
     Mesh mesh = gridMesh(ElementType::Tri6, 3, 2, -3, 3, -2, 2, tiltedPlane);
     mesh.displacements.assign(4, std::vector<double>(mesh.points.size(), 0.0));

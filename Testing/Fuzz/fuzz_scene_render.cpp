@@ -328,8 +328,13 @@ void bitIdentical(const Image& a, const Image& b) {
                (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
     };
     if (!same(a.values, b.values) || !same(a.depth, b.depth) || !same(a.mesh_id, b.mesh_id) ||
-        !same(a.element_id, b.element_id) || !same(a.parent, b.parent))
+        !same(a.element_id, b.element_id) || !same(a.parent, b.parent)) {
+        if (std::getenv("DICRASTER_FUZZ_DUMP"))
+            for (std::size_t k = 0; k < a.values.size() && k < b.values.size(); ++k)
+                if (std::memcmp(&a.values[k], &b.values[k], sizeof(double)) != 0)
+                    std::fprintf(stderr, "  value %zu: %.17g vs %.17g\n", k, a.values[k], b.values[k]);
         finding("image differs between thread counts / tile sizes");
+    }
 }
 
 // Open findings, each with its input in regressions/open/scene_render/ (README.md). With
