@@ -7,7 +7,9 @@ add_executable(dicraster-core-tests
   test_simd_shading.cpp
   test_validation.cpp
 )
-target_link_libraries(dicraster-core-tests PRIVATE DICRaster::Core GTest::gtest_main ${OpenCV_LIBS})
+# Highway: the SIMD-width determinism test restricts the runtime dispatch (SetSupportedTargetsForTest).
+find_package(hwy REQUIRED)
+target_link_libraries(dicraster-core-tests PRIVATE DICRaster::Core GTest::gtest_main hwy::hwy ${OpenCV_LIBS})
 target_include_directories(dicraster-core-tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(dicraster-core-tests PRIVATE -Wall -Wextra)
 include(GoogleTest)

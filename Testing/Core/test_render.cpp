@@ -373,8 +373,9 @@ TEST(Render, UncoveredPixelsAreTheExactBackgroundForAnyTileSize) {
     for (std::size_t p = 0; p < images[0].values.size(); ++p) {
         const int col = static_cast<int>(p % 48), row = static_cast<int>(p / 48);
         // Well outside the 2 x 2 element patch (about +-6 px around the centre at f = 60, z = 10).
-        if (std::abs(col - 23.5) > 12 || std::abs(row - 19.5) > 12)
+        if (std::abs(col - 23.5) > 12 || std::abs(row - 19.5) > 12) {
             ASSERT_EQ(images[0].values[p], 0.1) << "pixel " << p;
+        }
     }
 }
 

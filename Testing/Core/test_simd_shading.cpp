@@ -8,7 +8,9 @@
 #include <dicraster/texture.hpp>
 
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
+#include <cstring>
 #include <memory>
 #include <random>
 
@@ -95,6 +97,55 @@ TEST_P(SimdShading, TextureCoordinatesAndTableKernelsAgreeWithScalar) {
             }
             SCOPED_TRACE(::testing::Message() << "kernel " << static_cast<int>(kernel) << " evaluation " << static_cast<int>(ev));
             expectSimdMatchesScalar(scene, frontCamera(160, 120, 150.0), 1e-12 * 255.0);
+        }
+    }
+}
+
+// Determinism across SIMD widths: the same bits from the AVX2 and the AVX-512 builds of every
+// kernel (Highway's runtime dispatch, restricted with SetSupportedTargetsForTest), for each element
+// type, nodal and texture shading (direct and LUT-lerp), undistorted and distorted cameras. Every
+// kernel does the same IEEE operations per lane whatever the lane count, and the texture stencil
+// is four lanes wide on both.
+TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
+    const std::int64_t supported = hwy::SupportedTargets();
+    if (!(supported & HWY_AVX3) || !(supported & HWY_AVX2)) GTEST_SKIP() << "needs a CPU with AVX2 and AVX-512";
+    const auto texture = std::make_shared<const Texture>(64, 48, 1, randomValues(64 * 48, 3, 0.0, 255.0));
+    for (ElementType type : {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4, ElementType::Quad8,
+                             ElementType::Quad9}) {
+        for (int shading = 0; shading < 3; ++shading) {
+            Scene scene;
+            for (int m = 0; m < 2; ++m) {
+                Mesh mesh = curvedSheet(type, 10.0 + 2.0 * m, 1.5 * m);
+                if (shading == 0) {
+                    mesh.shader = NodalShader{1, randomValues(mesh.points.size() / 3, 7 + m, -50.0, 150.0)};
+                } else {
+                    TextureShader t;
+                    t.texture = texture;
+                    t.evaluation = shading == 1 ? KernelEvaluation::Direct : KernelEvaluation::LookupLerp;
+                    for (std::size_t i = 0; i < mesh.points.size(); i += 3)
+                        t.uv.insert(t.uv.end(), {(mesh.points[i] + 3.0) / 6.0, (mesh.points[i + 1] + 2.0) / 4.0});
+                    mesh.shader = std::move(t);
+                }
+                scene.meshes.push_back(std::move(mesh));
+            }
+            for (const Camera& camera : {frontCamera(160, 120, 150.0),
+                                         frontCamera(160, 120, 150.0, Distortion::brownConrady(-0.08, 0.02, 0.0, 0.0))}) {
+                RenderOptions o;
+                o.threads = 1;
+                o.subsampling = 2;
+                o.cull_back_faces = false;
+                std::vector<double> images[2];
+                for (int k = 0; k < 2; ++k) {
+                    hwy::SetSupportedTargetsForTest(k == 0 ? HWY_AVX3 : HWY_AVX2);
+                    images[k] = Renderer(camera, o).render(scene).image.values;
+                }
+                hwy::SetSupportedTargetsForTest(0);
+                ASSERT_EQ(images[0].size(), images[1].size());
+                for (std::size_t p = 0; p < images[0].size(); ++p)
+                    ASSERT_EQ(std::memcmp(&images[0][p], &images[1][p], sizeof(double)), 0)
+                        << "type " << static_cast<int>(type) << " shading " << shading << " pixel " << p << ": "
+                        << images[0][p] << " vs " << images[1][p];
+            }
         }
     }
 }
