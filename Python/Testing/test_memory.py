@@ -107,7 +107,14 @@ print(json.dumps({"growth": after - before, "before": before, "rss_end": rss, "r
 """
 
 
+# Under AddressSanitizer (`make sanitize` preloads libasan) every allocation carries shadow memory
+# and redzones, so the resident size measures the sanitizer, not the renderer.
+under_asan = pytest.mark.skipif("libasan" in os.environ.get("LD_PRELOAD", ""),
+                                reason="peak RSS is not meaningful under AddressSanitizer")
+
+
 @subprocess_tests
+@under_asan
 @pytest.mark.parametrize("w, h, frames, truth", [(2000, 1500, 6, False), (1000, 800, 3, True)])
 def test_peak_rss_stays_within_the_estimate(tmp_path, w, h, frames, truth):
     """A sequence render in a fresh process: the growth of its peak RSS over the render stays
