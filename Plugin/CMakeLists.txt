@@ -34,7 +34,9 @@ if (DICRASTER_BUILD_TESTING)
   find_program(DICRASTER_PARAVIEW NAMES paraview HINTS "${ParaView_PREFIX_PATH}/bin" /usr/bin
     DOC "ParaView's GUI client (GUI test)")
   # ParaView's render windows are X windows, also offscreen: tests that render run under Xvfb.
-  # xvfb-run -a picks a free display but races with a concurrent xvfb-run, hence the lock.
+  # xvfb-run -a picks a free display but races with a concurrent xvfb-run, hence the lock; and
+  # each test starts its search at its own display number (-n), so that a test does not take the
+  # number the previous one's server is still releasing.
   find_program(DICRASTER_XVFB_RUN NAMES xvfb-run DOC "xvfb-run (tests that render)")
   if (DICRASTER_XVFB_RUN)
     set(xvfb ${DICRASTER_XVFB_RUN} -a -s "-screen 0 1280x1024x24")
@@ -46,7 +48,7 @@ if (DICRASTER_BUILD_TESTING)
 
   # 1. pvpython: proxies, defaults, groups, enumerations, array lists, rigs and images.
   add_test(NAME dicraster-plugin-pvpython
-    COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} --force-offscreen-rendering
+    COMMAND ${with_env} ${xvfb} -n 120 ${DICRASTER_PVPYTHON} --force-offscreen-rendering
             ${testing_dir}/test_plugin.py "${plugin_so}")
   # 2. pvbatch runs the example script; its PNG and YAML files are checked from /usr/bin/python3.
   add_test(NAME dicraster-pvbatch-render-stereo
@@ -60,7 +62,7 @@ if (DICRASTER_BUILD_TESTING)
     set_tests_properties(dicraster-plugin-pvpython PROPERTIES RESOURCE_LOCK xvfb)
     # 3. The example state file loads on the bundled data and shows both cameras' images.
     add_test(NAME dicraster-paraview-state
-      COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py
+      COMMAND ${with_env} ${xvfb} -n 140 ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py
               "${plugin_so}" ${examples_dir}/dic_stereo.pvsm ${examples_dir}/data
               ${CMAKE_CURRENT_BINARY_DIR}/state-test)
     set_tests_properties(dicraster-paraview-state PROPERTIES
@@ -70,7 +72,7 @@ if (DICRASTER_BUILD_TESTING)
     #    dialog ever blocks the client.
     if (DICRASTER_PARAVIEW)
       add_test(NAME dicraster-paraview-gui
-        COMMAND ${with_env} ${xvfb} ${DICRASTER_PARAVIEW} --dr
+        COMMAND ${with_env} ${xvfb} -n 160 ${DICRASTER_PARAVIEW} --dr
                 --script=${testing_dir}/gui_screenshot.py)
       set_tests_properties(dicraster-paraview-gui PROPERTIES
         TIMEOUT 180 LABELS "vtk;plugin;gui" RESOURCE_LOCK xvfb
