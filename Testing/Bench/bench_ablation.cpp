@@ -8,35 +8,6 @@
 #include <cstdio>
 
 namespace dicraster::bench {
-namespace {
-
-// A cube-sphere: each cube face an n x n patch projected onto the unit sphere (midside and centre
-// nodes too, so quadratic elements are curved), outward normals, per-face texture coordinates.
-Mesh cubeSphere(ElementType type, int n, double radius, const std::shared_ptr<Texture>& tex) {
-    Mesh sphere;
-    sphere.type = type;
-    TextureShader shader;
-    shader.texture = tex;
-    shader.kernel = TextureKernel::CatmullRom;
-    shader.evaluation = KernelEvaluation::LookupLerp;
-    const Vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    for (const Vec3& nrm : normals) {
-        const Vec3 u = (std::fabs(nrm.x()) > 0.5 ? Vec3(0, 1, 0) : Vec3(1, 0, 0)).cross(nrm).normalized();
-        const Vec3 v = nrm.cross(u);  // u x v = n: counter-clockwise in (u, v) faces outwards
-        std::vector<double> uv;
-        Mesh face = structuredPatch(type, n, n, [&](double s, double t) {
-            return Vec3(radius * (nrm + (2 * s - 1) * u + (2 * t - 1) * v).normalized());
-        }, &uv);
-        const auto offset = sphere.nodeCount();
-        sphere.points.insert(sphere.points.end(), face.points.begin(), face.points.end());
-        for (auto c : face.connectivity) sphere.connectivity.push_back(c + offset);
-        for (std::size_t i = 0; i < uv.size(); ++i) shader.uv.push_back(0.3 + 0.4 * uv[i]);
-    }
-    sphere.shader = shader;
-    return sphere;
-}
-
-}  // namespace
 
 int benchmarkAblation(const Options& o) {
     const int W = kSensorWidth, H = kSensorHeight;
@@ -54,7 +25,7 @@ int benchmarkAblation(const Options& o) {
     for (ElementType type : kAllElements) {
         if (type == ElementType::Tri3 || !o.wants(type)) continue;  // tri3 has no Newton path
         const bool tri = type == ElementType::Tri6;
-        const Scene scene{{cubeSphere(type, tri ? 13 : 18, radius, tex)}};
+        const Scene scene{{cubeSphere(type, tri ? 13 : 18, radius, tex, KernelEvaluation::LookupLerp)}};
         Image reference;
         for (bool hull : {true, false})
             for (bool simd : {false, true}) {

@@ -135,25 +135,9 @@ Mesh plate(ElementType type, const std::shared_ptr<Texture>& tex) {
     return textured(std::move(m), std::move(uv), tex);
 }
 
-// Benchmark 3's cube-sphere (bench_ablation.cpp), 6 x 6 cells per face: radius 1, outward
-// normals, per-face uv.
+// Benchmark 3's cube-sphere, 6 x 6 cells per face, radius 1, Catmull-Rom direct.
 Mesh sphere(ElementType type, const std::shared_ptr<Texture>& tex) {
-    Mesh m;
-    m.type = type;
-    std::vector<double> uv;
-    const Vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    for (const Vec3& nrm : normals) {
-        const Vec3 u = (std::fabs(nrm.x()) > 0.5 ? Vec3(0, 1, 0) : Vec3(1, 0, 0)).cross(nrm).normalized();
-        const Vec3 v = nrm.cross(u);
-        std::vector<double> face_uv;
-        const Mesh face = structuredPatch(type, 6, 6, [&](double s, double t) {
-            return Vec3((nrm + (2 * s - 1) * u + (2 * t - 1) * v).normalized());
-        }, &face_uv);
-        for (double& x : face_uv) x = 0.3 + 0.4 * x;
-        append(m, face);
-        uv.insert(uv.end(), face_uv.begin(), face_uv.end());
-    }
-    return textured(std::move(m), std::move(uv), tex);
+    return cubeSphere(type, 6, 1.0, tex, KernelEvaluation::Direct);
 }
 
 // A camera looking at the mesh's centre from `dir`, at the distance where its projection fills
