@@ -15,6 +15,7 @@ add_library(DICRasterCore
   src/mesh.cpp
   src/sensor.cpp
   src/geometry.cpp
+  src/element_inverse.cpp
   src/binning.cpp
   src/raster.cpp
   src/render.cpp
