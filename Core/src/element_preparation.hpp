@@ -167,6 +167,22 @@ bool linearGeometry(const PreparedElement<T>& el) {
     }
 }
 
+// Pathway::Parallelogram: do a quadrilateral's corners form a parallelogram in camera space, i.e.
+// is the xi eta coefficient of its bilinear map, (X0 - X1 + X2 - X3) / 4, zero to 1e-12 of its
+// size? Then X(xi, eta) is affine (kernels/parallelogram_homography.hpp).
+template <ElementType T>
+bool parallelogramCorners(const PreparedElement<T>& el) {
+    if constexpr (Traits<T>::kTriangle) {
+        return false;
+    } else {
+        auto node = [&](int i) { return Vec3(el.clip.X[i], el.clip.Y[i], el.clip.W[i]); };
+        double size = 0.0;
+        for (int i = 0; i < 4; ++i) size = std::max(size, (node(i) - node((i + 1) % 4)).norm());
+        const double twist = (node(0) - node(1) + node(2) - node(3)).norm();
+        return twist <= 4e-12 * std::max(size, node(0).norm());
+    }
+}
+
 // Orientation, adaptive hull, affine seed (or the padded box of the ablation) of an element or a
 // sub-cell whose depth is positive everywhere. False when the hull cannot be built.
 template <ElementType T>

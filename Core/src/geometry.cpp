@@ -1,6 +1,7 @@
 #include "geometry.hpp"
 
 #include "element_preparation.hpp"
+#include "kernels/parallelogram_homography.hpp"
 
 #include <algorithm>
 #include <array>
@@ -243,9 +244,12 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
                 ++report.degenerate;
                 continue;
             }
+            // A parallelogram is planar and its projection a homography: it cannot fold either.
+            const bool parallelogram = !Traits<T>::kTriangle && (T == ElementType::Quad4 || linear) &&
+                                       parallelogramCorners(el);
             int fold = 1;
             if constexpr (T != ElementType::Tri3) {
-                if (!(linear && Traits<T>::kTriangle)) {  // a flat triangle cannot fold; a bilinear quad can
+                if (!(linear && Traits<T>::kTriangle) && !parallelogram) {  // a flat triangle cannot fold; a bilinear quad can
                     double N[n];
                     Traits<T>::shape(Traits<T>::kCentroid[0], Traits<T>::kCentroid[1], N);
                     Vec3 xc = Vec3::Zero();
@@ -268,7 +272,11 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
                     ++report.behind_camera;
                     continue;
                 }
-                if (T != ElementType::Tri3 && linear) {
+                if (parallelogram && parallelogramHomography(el.qx, el.qy, el.clip.W, options.domain_tolerance,
+                                                             el.homography)) {
+                    el.path = Pathway::Parallelogram;
+                    ++report.parallelogram_elements;
+                } else if (T != ElementType::Tri3 && linear) {
                     el.path = Traits<T>::kTriangle ? Pathway::Tri3 : Pathway::Quad4;
                 } else if (T == ElementType::Tri3) {
                     el.path = Pathway::Tri3;

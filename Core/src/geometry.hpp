@@ -8,6 +8,7 @@
 #pragma once
 
 #include "pathways.hpp"
+#include "simd/parallelogram_cover.hpp"
 
 #include <dicraster/camera.hpp>
 #include <dicraster/inverse_map.hpp>
@@ -54,6 +55,8 @@ enum class Pathway : std::uint8_t {
     Cells,        // split into sub-cells, each its own hull and Newton seed: the element reaches
                   // the camera plane or its projection folds (the nearest sheet wins)
     Homogeneous,  // a flat triangle reaching behind the camera: ray-triangle test per sample
+    Parallelogram,  // a quadrilateral whose corners form a parallelogram in camera space, exactly
+                    // or within the tolerance: closed-form homography (kernels/parallelogram_homography.hpp)
 };
 
 template <ElementType T>
@@ -74,6 +77,7 @@ struct PreparedElement {
     std::int32_t sub_k = 0;      // Linear: subdivision level
     std::int32_t sub_count = 0;  // Cells: number of cells
     std::int64_t sub_begin = 0;  // Linear: first vertex in PreparedMesh::linear; Cells: first cell
+    ParallelogramRow homography{};  // Parallelogram: 1/W, xi/W, eta/W as affine functions of q
 };
 
 // One sub-cell of a Pathway::Cells element: the element restricted to a part of its parent

@@ -1,6 +1,7 @@
 #include "raster.hpp"
 
 #include "kernels/newton_projected_residual.hpp"
+#include "kernels/parallelogram_homography.hpp"
 #include "kernels/shade.hpp"
 #include "kernels/subdivided_cover.hpp"
 #include "kernels/tri3_edge_function.hpp"
@@ -60,6 +61,9 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                         return;
                     case Pathway::Homogeneous:
                         if constexpr (ElementTraits<T>::kTriangle) coverHomogeneous(el, o, local, s);
+                        return;
+                    case Pathway::Parallelogram:
+                        if constexpr (!ElementTraits<T>::kTriangle) coverParallelogram(el, o, local, ctx.simd, s);
                         return;
                     case Pathway::Newton:
                     case Pathway::Quad4:

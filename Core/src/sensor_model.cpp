@@ -47,8 +47,8 @@ std::uint64_t mix(std::uint64_t z) {
 
 }  // namespace
 
-std::vector<double> gaussianBlur(const std::vector<double>& values, int width, int height, int channels,
-                                 double sigma_px) {
+PixelValues gaussianBlur(const PixelValues& values, int width, int height, int channels,
+                         double sigma_px) {
     if (width <= 0 || height <= 0 || channels <= 0 ||
         values.size() != static_cast<std::size_t>(width) * height * channels)
         fail("image of " + std::to_string(width) + " x " + std::to_string(height) + " x " +
@@ -58,7 +58,8 @@ std::vector<double> gaussianBlur(const std::vector<double>& values, int width, i
     int R = 0;
     const std::vector<double> g = gaussianKernel(sigma_px, R);
     const std::size_t C = static_cast<std::size_t>(channels), W = width, H = height;
-    std::vector<double> rows(values.size()), out(values.size());
+    std::vector<double> rows(values.size());
+    PixelValues out(values.size());
     std::vector<int> ix(W + 2 * R), iy(H + 2 * R);
     for (int i = -R; i < width + R; ++i) ix[i + R] = reflect(i, width);
     for (int i = -R; i < height + R; ++i) iy[i + R] = reflect(i, height);
@@ -112,7 +113,7 @@ Image applySensorModel(const Image& ideal, const SensorModel& m) {
              "full_well_electrons with input_full_scale");
 
     Image out = ideal;
-    std::vector<double>& v = out.values;
+    PixelValues& v = out.values;
     if (m.psf_sigma_px > 0.0) v = gaussianBlur(v, out.width, out.height, out.channels, m.psf_sigma_px);
 
     if (electrons) {

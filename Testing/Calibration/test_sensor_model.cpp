@@ -26,7 +26,7 @@ struct Moments {
     double mean = 0, variance = 0;
 };
 
-Moments moments(const std::vector<double>& v) {
+Moments moments(const PixelValues& v) {
     Moments m;
     for (double x : v) m.mean += x;
     m.mean /= v.size();
@@ -96,10 +96,10 @@ TEST(SensorModel, QuantisationLevelsAndClamping) {
     m.bit_depth = 8;
     Image im = flat(6, 1, 0.0);
     im.values = {-3.0, 10.49, 10.5, 254.6, 255.4, 1e6};
-    EXPECT_EQ(applySensorModel(im, m).values, (std::vector<double>{0, 10, 11, 255, 255, 255}));
+    EXPECT_EQ(applySensorModel(im, m).values, (PixelValues{0, 10, 11, 255, 255, 255}));
     m.bit_depth = 12;
     im.values = {4094.4, 4094.5, 5000, 0.2, 0.5, 17.0};
-    EXPECT_EQ(applySensorModel(im, m).values, (std::vector<double>{4094, 4095, 4095, 0, 1, 17}));
+    EXPECT_EQ(applySensorModel(im, m).values, (PixelValues{4094, 4095, 4095, 0, 1, 17}));
     // Gain to grey levels plus black level: D = 16 × 0.5 + 64.
     m.bit_depth = 16;
     m.dn_per_unit = 16.0;

@@ -4,6 +4,7 @@ add_executable(dicraster-core-tests
   test_distortion_models.cpp
   test_texture.cpp
   test_render.cpp
+  test_parallelogram.cpp
   test_simd_shading.cpp
   test_validation.cpp
 )

@@ -134,7 +134,7 @@ TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
                 o.threads = 1;
                 o.subsampling = 2;
                 o.cull_back_faces = false;
-                std::vector<double> images[2];
+                PixelValues images[2];
                 for (int k = 0; k < 2; ++k) {
                     hwy::SetSupportedTargetsForTest(k == 0 ? HWY_AVX3 : HWY_AVX2);
                     images[k] = Renderer(camera, o).render(scene).image.values;

@@ -9,6 +9,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace dicraster {
@@ -45,10 +47,35 @@ struct RenderOptions {
     double max_geometric_error_px = 0.0;
 };
 
+// std::allocator, except that resize() leaves new doubles uninitialised: the raster loop writes
+// every pixel of an image, and zeroing 12.8 MB first (a 1600 x 1000 frame) cost a tenth of a
+// fast element's render.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    UninitialisedAllocator() = default;
+    template <class U>
+    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        std::allocator_traits<std::allocator<T>>::construct(static_cast<std::allocator<T>&>(*this), p,
+                                                            std::forward<Args>(args)...);
+    }
+};
+
+using PixelValues = std::vector<double, UninitialisedAllocator<double>>;
+
 // One rendered camera frame. Row 0 is the top of the sensor (OpenCV's row v = 0).
 struct Image {
     int width = 0, height = 0, channels = 1;
-    std::vector<double> values;  // (row * width + column) * channels + c
+    PixelValues values;  // (row * width + column) * channels + c
 
     // Truth arrays (RenderOptions::truth), per pixel, from the sub-sample nearest the pixel centre
     // (index S/2 on each axis): camera-space depth (+inf = background), mesh and element index (−1
@@ -103,6 +130,9 @@ struct RenderReport {
     std::int64_t linear_elements = 0;
     std::int64_t bilinear_elements = 0;
     std::int64_t subdivided_elements = 0;
+    // Quadrilaterals (quad4, or quad8/quad9 that are their corners' quad4) whose corners form a
+    // parallelogram in camera space: closed-form homography instead of Newton.
+    std::int64_t parallelogram_elements = 0;
     // Tolerance pathways only: the largest proven error bound (px) of the elements that used one.
     double max_error_bound_px = 0.0;
     double geometry_seconds = 0.0;

@@ -48,8 +48,8 @@ struct SensorModel {
 Image applySensorModel(const Image& ideal, const SensorModel& model);
 
 // The PSF stage alone (stage 1): exposed for tests and for callers that add their own noise.
-std::vector<double> gaussianBlur(const std::vector<double>& values, int width, int height, int channels,
-                                 double sigma_px);
+PixelValues gaussianBlur(const PixelValues& values, int width, int height, int channels,
+                         double sigma_px);
 
 // A per-frame, per-camera seed derived from a base seed (SplitMix64 mixing), so a sequence's
 // images get independent noise yet stay reproducible.

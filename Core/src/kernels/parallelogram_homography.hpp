@@ -1,0 +1,78 @@
+// Quadrilaterals whose corners form a parallelogram in camera space: X(xi, eta) = C + xi A + eta B
+// (the bilinear map of eq. 19 without its xi eta term) is affine in 3-D, so the parent square maps
+// to the sensor by a homography and its inverse is closed-form — no Newton. 1/W, xi/W and eta/W
+// are affine in the ideal raster position q: the hyperbolic interpolation of tri3 (eq. 23) over the
+// triangle of corners 0, 1, 3, extended to the whole plane of the parallelogram. A plate meshed
+// with rectangles, or any quad8/quad9 whose geometry is such a quad4, renders at tri3 cost.
+#pragma once
+
+#include "../geometry.hpp"
+#include "tile_scratch.hpp"
+#include "../simd/parallelogram_cover.hpp"
+
+#include <cmath>
+
+namespace dicraster::detail {
+
+// The three affine functions from the ideal raster positions (qx, qy) and depths W of corners 0,
+// 1 and 3 of the parallelogram. False when their projected triangle is degenerate.
+inline bool parallelogramHomography(const double qx[4], const double qy[4], const double W[4], double domain_tolerance,
+                                    ParallelogramRow& row) {
+    constexpr int corner[3] = {0, 1, 3};
+    constexpr double xi[3] = {-1.0, 1.0, -1.0}, eta[3] = {-1.0, -1.0, 1.0};
+    for (int r = 0; r < 3; ++r) row.h[r] = row.f[r] = row.g[r] = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        // lambda_i = E_jl(q) / E_jl(q_i), (i, j, l) cyclic over the triangle (coverTri3).
+        const int a = corner[i], b = corner[(i + 1) % 3], c = corner[(i + 2) % 3];
+        const double ea = qy[c] - qy[b], eb = -(qx[c] - qx[b]);
+        const double ec = -qx[b] * ea - qy[b] * eb;
+        const double at = ea * qx[a] + eb * qy[a] + ec;
+        if (!(std::fabs(at) > 0.0) || !std::isfinite(at)) return false;
+        const double lam[3] = {ea / at, eb / at, ec / at};
+        for (int r = 0; r < 3; ++r) {
+            const double p = lam[r] / W[a];
+            row.h[r] += p, row.f[r] += xi[i] * p, row.g[r] += eta[i] * p;
+        }
+    }
+    row.bound = 1.0 + domain_tolerance;
+    for (int r = 0; r < 3; ++r)
+        if (!std::isfinite(row.h[r]) || !std::isfinite(row.f[r]) || !std::isfinite(row.g[r])) return false;
+    return true;
+}
+
+template <ElementType T>
+inline void coverParallelogram(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd,
+                               TileScratch& s) {
+    static_assert(!ElementTraits<T>::kTriangle);
+    const ParallelogramRow& e = el.homography;
+    if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
+        for (int j = o.y0; j < o.y1; ++j) {
+            const std::size_t t = s.index(o.x0, j);
+            coverParallelogramRow(e, s.samples.qx.data() + t, s.samples.qy.data() + t,
+                                  static_cast<std::size_t>(o.x1 - o.x0), k, s.depth.data() + t, s.xi.data() + t,
+                                  s.eta.data() + t, s.winner.data() + t);
+        }
+        return;
+    }
+    for (int j = o.y0; j < o.y1; ++j) {
+        for (int i = o.x0; i < o.x1; ++i) {
+            const std::size_t t = s.index(i, j);
+            if (!s.samples.valid[t]) continue;
+            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
+            const double h = e.h[0] * qx + e.h[1] * qy + e.h[2];
+            const double f = e.f[0] * qx + e.f[1] * qy + e.f[2];
+            const double g = e.g[0] * qx + e.g[1] * qy + e.g[2];
+            const double limit = e.bound * h;
+            // |xi| <= 1 + tolerance as |xi / W| <= (1 + tolerance) / W: no divide for the test.
+            if (!(h > 0.0) || !(std::fabs(f) <= limit) || !(std::fabs(g) <= limit)) continue;
+            const double z = 1.0 / h;
+            if (!(z < s.depth[t])) continue;
+            s.depth[t] = z;
+            s.winner[t] = k;
+            s.xi[t] = f * z;
+            s.eta[t] = g * z;
+        }
+    }
+}
+
+}  // namespace dicraster::detail

@@ -1,0 +1,23 @@
+// Coverage of one row of sub-samples by a parallelogram quadrilateral, SIMD across samples.
+// coverParallelogram (kernels/parallelogram_homography.hpp) is the scalar reference: the same
+// operations in the same order without fused multiply-adds, so both make identical decisions.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace dicraster::detail {
+
+// The homography of kernels/parallelogram_homography.hpp as three affine functions of the ideal
+// raster position q: h = 1 / W, f = xi / W, g = eta / W (coefficients of qx, qy, 1 each).
+struct ParallelogramRow {
+    double h[3], f[3], g[3];
+    double bound;  // 1 + the parent-domain tolerance: inside when |f| <= bound h and |g| <= bound h
+};
+
+// For samples [0, n) of a row: qx, qy their ideal raster positions; depth, xi, eta, winner the
+// tile buffers at the same offsets.
+void coverParallelogramRow(const ParallelogramRow& e, const double* qx, const double* qy, std::size_t n,
+                           std::int32_t k, double* depth, double* xi, double* eta, std::int32_t* winner);
+
+}  // namespace dicraster::detail
