@@ -12,6 +12,7 @@
 
 #include <cstring>
 #include <memory>
+#include <cmath>
 #include <random>
 
 namespace dicraster {
@@ -22,9 +23,15 @@ using testing::gridMesh;
 
 // A curved sheet folded over itself in depth order would hide nothing; two sheets at different
 // depths overlapping in the image make the winner test (winner == k) matter in the kernels.
-Mesh curvedSheet(ElementType type, double z0, double shift) {
+// bend = 0: a flat, tilted sheet, whose quadrilaterals take the parallelogram pathway. It is turned
+// by 0.1 rad so that its shared edges do not run along the sample lattice: a sample exactly on a
+// shared edge is claimed by both neighbours, and which one wins may then differ in the last bit
+// (the SIMD targets fuse a * b + c where the scalar reference rounds twice).
+Mesh curvedSheet(ElementType type, double z0, double shift, double bend = 1.0) {
+    const double c = std::cos(0.1 * (1.0 - bend)), s = std::sin(0.1 * (1.0 - bend));
     return gridMesh(type, 4, 3, -3, 3, -2, 2, [=](double x, double y) {
-        return Vec3(x + 0.05 * y * y + shift, y, z0 + 0.15 * x * x - 0.1 * x * y);
+        const double u = c * x - s * y, v = s * x + c * y;
+        return Vec3(u + bend * 0.05 * v * v + shift, v, z0 + bend * (0.15 * u * u - 0.1 * u * v) + (1.0 - bend) * 0.2 * u);
     });
 }
 
@@ -65,15 +72,17 @@ void expectSimdMatchesScalar(const Scene& scene, const Camera& camera, double to
 class SimdShading : public ::testing::TestWithParam<ElementType> {};
 
 TEST_P(SimdShading, NodalFieldAgreesWithScalar) {
-    for (const Camera& camera : {frontCamera(160, 120, 150.0), frontCamera(160, 120, 150.0, Distortion::brownConrady(-0.08, 0.02, 0.0, 0.0))}) {
+    for (const Camera& camera : {frontCamera(160, 120, 150.0), frontCamera(160, 120, 150.0, Distortion::brownConrady(-0.08, 0.02, 0.0, 0.0))})
+    for (const double bend : {1.0, 0.0}) {
         Scene scene;
         for (int m = 0; m < 2; ++m) {
-            Mesh mesh = curvedSheet(GetParam(), 10.0 + 2.0 * m, 1.5 * m);
+            Mesh mesh = curvedSheet(GetParam(), 10.0 + 2.0 * m, 1.5 * m, bend);
             // An arbitrary field per node (not a polynomial the elements reproduce): every shape
             // function's weight shows in the result.
             mesh.shader = NodalShader{1, randomValues(mesh.points.size() / 3, 7 + m, -50.0, 150.0)};
             scene.meshes.push_back(std::move(mesh));
         }
+        SCOPED_TRACE(::testing::Message() << "bend " << bend);
         expectSimdMatchesScalar(scene, camera, 1e-12);
     }
 }
@@ -112,16 +121,16 @@ TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
     const auto texture = std::make_shared<const Texture>(64, 48, 1, randomValues(64 * 48, 3, 0.0, 255.0));
     for (ElementType type : {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4, ElementType::Quad8,
                              ElementType::Quad9}) {
-        for (int shading = 0; shading < 3; ++shading) {
+        for (int shading = 0; shading < 6; ++shading) {  // 3-5: the flat sheets
             Scene scene;
             for (int m = 0; m < 2; ++m) {
-                Mesh mesh = curvedSheet(type, 10.0 + 2.0 * m, 1.5 * m);
-                if (shading == 0) {
+                Mesh mesh = curvedSheet(type, 10.0 + 2.0 * m, 1.5 * m, shading < 3 ? 1.0 : 0.0);
+                if (shading % 3 == 0) {
                     mesh.shader = NodalShader{1, randomValues(mesh.points.size() / 3, 7 + m, -50.0, 150.0)};
                 } else {
                     TextureShader t;
                     t.texture = texture;
-                    t.evaluation = shading == 1 ? KernelEvaluation::Direct : KernelEvaluation::LookupLerp;
+                    t.evaluation = shading % 3 == 1 ? KernelEvaluation::Direct : KernelEvaluation::LookupLerp;
                     for (std::size_t i = 0; i < mesh.points.size(); i += 3)
                         t.uv.insert(t.uv.end(), {(mesh.points[i] + 3.0) / 6.0, (mesh.points[i + 1] + 2.0) / 4.0});
                     mesh.shader = std::move(t);
