@@ -168,6 +168,42 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
         solveNewtonBatch<G>(clip, settings, batch);
     else
         solveNewtonBatchScalar<G>(clip, settings, batch);
+    // A folded cell's points that the affine seed did not settle are solved again from every fold
+    // seed: (point, seed) pairs in batches of at most kFoldBatch, so that these solves are SIMD too
+    // and the buffer stays small.
+    constexpr std::size_t kFoldSeeds = foldSeeds<T>().size(), kFoldBatch = 4096;
+    NewtonBatch& again = s.fold_batch;
+    again.clear();
+    if (folded) again.reserve(kFoldBatch);
+    auto write = [&](std::size_t t, double xi, double eta, double depth) {
+        if (!(depth < s.depth[t])) return;
+        s.depth[t] = depth;
+        s.winner[t] = k;
+        s.xi[t] = xi;
+        s.eta[t] = eta;
+    };
+    // The nearest admissible root over the first one and the seeds', in seed order.
+    auto resolveAgain = [&] {
+        if (simd)
+            solveNewtonBatch<G>(clip, settings, again);
+        else
+            solveNewtonBatchScalar<G>(clip, settings, again);
+        for (std::size_t a = 0; a < again.count;) {
+            const std::size_t q = again.sample[a];
+            double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
+            bool found = batch.converged[q] > 0.0;
+            for (; a < again.count && again.sample[a] == q; ++a) {
+                if (!(again.converged[a] > 0.0) || (found && !(again.depth[a] < depth))) continue;
+                if (cull && !(facing<G>(clip, again.xi[a], again.eta[a]) < 0.0)) continue;
+                double rx = again.xi[a], ry = again.eta[a];
+                if (map) map->apply(rx, ry, rx, ry);
+                if (!insideParentDomain<T>(rx, ry, domain_tolerance)) continue;
+                xi = rx, eta = ry, depth = again.depth[a], found = true;
+            }
+            if (found) write(batch.sample[q], xi, eta, depth);
+        }
+        again.clear();
+    };
     for (std::size_t q = 0; q < batch.count; ++q) {
         const std::size_t t = batch.sample[q];
         double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
@@ -190,23 +226,15 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
         if (found && map) map->apply(xi, eta, xi, eta);
         if (found && !insideParentDomain<T>(xi, eta, domain_tolerance)) found = false;
         if (folded && !settled) {
-            for (const auto& sd : foldSeeds<T>()) {
-                const InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], sd[0], sd[1], settings);
-                if (!r.converged || (found && !(r.depth < depth))) continue;
-                if (cull && !(facing<G>(clip, r.xi, r.eta) < 0.0)) continue;
-                double rx = r.xi, ry = r.eta;
-                if (map) map->apply(rx, ry, rx, ry);
-                if (!insideParentDomain<T>(rx, ry, domain_tolerance)) continue;
-                xi = rx, eta = ry, depth = r.depth, found = true;
-            }
+            // The first root (if any) waits in this batch's slot q for the seeds' roots.
+            batch.xi[q] = xi, batch.eta[q] = eta, batch.depth[q] = depth, batch.converged[q] = found ? 1.0 : 0.0;
+            if (again.count + kFoldSeeds > kFoldBatch) resolveAgain();
+            for (const auto& sd : foldSeeds<T>()) again.push(q, batch.xn[q], batch.yn[q], sd[0], sd[1]);
+            continue;
         }
-        if (!found) continue;
-        if (!(depth < s.depth[t])) continue;
-        s.depth[t] = depth;
-        s.winner[t] = k;
-        s.xi[t] = xi;
-        s.eta[t] = eta;
+        if (found) write(t, xi, eta, depth);
     }
+    if (again.count > 0) resolveAgain();
 }
 
 template <ElementType T>

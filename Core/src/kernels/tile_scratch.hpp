@@ -21,6 +21,7 @@ struct TileScratch {
     std::vector<double> xi, eta;        // its parent coordinate (tri3: perspective-correct)
     std::vector<double> value;          // shaded sub-samples, `channels` per sample
     NewtonBatch batch;                  // the Newton path's compacted candidates
+    NewtonBatch fold_batch;             // a folded cell's unsettled candidates x its fold seeds
     // The texture shader's batch: texture coordinates of one element's winning sub-samples.
     std::vector<double> shade_u, shade_v;
     std::vector<std::size_t> shade_sample;
