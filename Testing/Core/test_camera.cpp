@@ -2,6 +2,8 @@
 // conventions (x_cam = R x_world + t, Brown–Conrady eq. 9–10 and OpenCV's rational, thin-prism
 // and tilted-sensor models, pixel eq. 11). test_distortion_models.cpp has the longer models' own
 // fold, reach and rendering checks.
+#include "test_distortion.hpp"
+
 #include <dicraster/camera.hpp>
 #include <dicraster/distortion.hpp>
 
@@ -130,11 +132,7 @@ std::vector<Vec2> sensorGrid() {
     return points;
 }
 
-double detJacobian(const Distortion& d, const Vec2& q) {
-    double J[4];
-    d.distort(q, J);
-    return J[0] * J[3] - J[1] * J[2];
-}
+using testing::detJacobian;
 
 // ------------------------------------------------------------------------------------------------
 // 1. Forward chain against cv::projectPoints.

@@ -3,6 +3,7 @@
 // round trip, cv::undistortPoints): the fold radius of the rational model, the reach bound that
 // refuses points without a solve, the fuzz findings of the inverse (Testing/Fuzz/README.md), and a
 // render through a 14-coefficient camera against OpenCV.
+#include "test_distortion.hpp"
 #include "test_scenes.hpp"
 
 #include <dicraster/camera.hpp>
@@ -33,11 +34,7 @@ std::vector<double> coefficients(std::initializer_list<std::pair<int, double>> s
     return c;
 }
 
-double det(const Distortion& d, const Vec2& q) {
-    double J[4];
-    d.distort(q, J);
-    return J[0] * J[3] - J[1] * J[2];
-}
+using testing::detJacobian;
 
 TEST(DistortionModels, ModelIsPickedOncePerLens) {
     EXPECT_EQ(Distortion().model(), Distortion::Model::None);
@@ -137,7 +134,7 @@ TEST(DistortionModels, RationalLensReturnsOnlyTheUnfoldedBranch) {
             if (!ok) continue;
             ++accepted;
             EXPECT_LT(q.norm(), rStar);
-            EXPECT_GT(det(d, q), 0.0);
+            EXPECT_GT(detJacobian(d, q), 0.0);
             EXPECT_LT((d.distort(q) - xd).norm(), 2e-14);
             // rho = r / (1 + r^2 / 2) inverts in closed form on the unfolded branch.
             const double r = (1.0 - std::sqrt(1.0 - 2.0 * rd * rd)) / rd;
@@ -147,7 +144,7 @@ TEST(DistortionModels, RationalLensReturnsOnlyTheUnfoldedBranch) {
     EXPECT_GT(accepted, 500);
     // A ray beyond the fold lands on the sensor too; the inverse gives the unfolded preimage.
     const Vec2 folded(2.0, 0.3);
-    EXPECT_LT(det(d, folded), 0.0);
+    EXPECT_LT(detJacobian(d, folded), 0.0);
     Vec2 q;
     ASSERT_TRUE(d.undistort(d.distort(folded), q));
     EXPECT_LT(q.norm(), rStar);
@@ -197,7 +194,7 @@ TEST(DistortionInverse, StrongPincushionIsInvertedFarFromTheAxis) {
     for (double s = 0.01; s < 0.98; s += 0.01)
         for (double a = 0.0; a < 6.28; a += 0.02) {
             const Vec2 xn = s * rStar * Vec2(std::cos(a), std::sin(a));
-            if (!(det(d, xn) > 0.0)) continue;
+            if (!(detJacobian(d, xn) > 0.0)) continue;
             ++checked;
             Vec2 q;
             if (!d.undistort(d.distort(xn), q)) {
