@@ -218,9 +218,15 @@ int benchmarkRoofline(const Options& o) {
     // 3 FMA + resolve add.
     const double tri3_flops = 12 + 8 + 2 + 8;
     line("tri3 edge function + nodal", tri3_flops, 28 + 24, lookupMpx("tri3", "nodal interp."), dram_bytes, dram);
+    // quad4 (Benchmark 1's is a rectangle: the parallelogram homography): h, f, g affine (4 flops
+    // each), the bound product, 1 div, xi and eta (2 mul); bilinear nodal shade: 4 shape
+    // functions (8) and 4 FMA; scratch as tri3.
+    const double parallelogram_flops = 12 + 1 + 1 + 2 + 8 + 8;
+    line("quad4 parallelogram homography + nodal", parallelogram_flops, 28 + 32, lookupMpx("quad4", "nodal interp."),
+         dram_bytes, dram);
+    // Quadratic elements off the midpoint ("~") have no exact shortcut: Newton.
     std::vector<std::pair<ElementType, double>> evals = {
         {ElementType::Tri6, meanEvaluations<ElementType::Tri6>()},
-        {ElementType::Quad4, meanEvaluations<ElementType::Quad4>()},
         {ElementType::Quad8, meanEvaluations<ElementType::Quad8>()},
         {ElementType::Quad9, meanEvaluations<ElementType::Quad9>()}};
     // Catmull-Rom direct, the part beyond nodal shading: 2 floors/fracs, 8 Horner cubics (3 FMA,
