@@ -82,13 +82,6 @@ struct SceneSpec {
     Vec3 view_from, up;  // camera direction from the mesh's centre, and its up vector
 };
 
-// Concatenates patches into one mesh (nodes not merged: patch seams share positions bit for bit).
-void append(Mesh& into, const Mesh& patch) {
-    const auto offset = into.nodeCount();
-    into.points.insert(into.points.end(), patch.points.begin(), patch.points.end());
-    for (auto c : patch.connectivity) into.connectivity.push_back(c + offset);
-}
-
 Mesh textured(Mesh m, std::vector<double> uv, std::shared_ptr<const Texture> tex) {
     TextureShader shader;
     shader.texture = tex;
@@ -115,21 +108,9 @@ Mesh shell(ElementType type, const std::shared_ptr<Texture>& tex) {
 // that the hole's curvature is several pixels per element: 70 x 42 mm, hole radius 12 mm, four
 // transfinite patches (outer edge to hole arc), planar uv.
 Mesh plate(ElementType type, const std::shared_ptr<Texture>& tex) {
-    const double w = 70.0, h = 42.0, r = 12.0;
-    const Vec3 corner[5] = {{-w / 2, -h / 2, 0}, {w / 2, -h / 2, 0}, {w / 2, h / 2, 0}, {-w / 2, h / 2, 0}, {-w / 2, -h / 2, 0}};
-    double angle[5];
-    for (int k = 0; k < 4; ++k) angle[k] = std::atan2(corner[k].y(), corner[k].x());
-    angle[4] = angle[0] + 2 * M_PI;
-    const int along[4] = {8, 5, 8, 5};
-    Mesh m;
-    m.type = type;
+    const double w = 70.0, h = 42.0;
+    Mesh m = holePlate(type, w, h, 12.0, 8, 5, 4);
     std::vector<double> uv;
-    for (int k = 0; k < 4; ++k)
-        append(m, structuredPatch(type, along[k], 4, [&](double s, double t) {
-            const double a = (1 - s) * angle[k] + s * angle[k + 1];
-            const Vec3 hole(r * std::cos(a), r * std::sin(a), 0.0);
-            return Vec3((1 - t) * ((1 - s) * corner[k] + s * corner[k + 1]) + t * hole);
-        }));
     for (std::int64_t i = 0; i < m.nodeCount(); ++i)
         uv.insert(uv.end(), {(m.points[3 * i] + w / 2) / w, (m.points[3 * i + 1] + h / 2) / w});
     return textured(std::move(m), std::move(uv), tex);

@@ -171,6 +171,35 @@ inline Mesh structuredPatch(ElementType type, int nx, int ny, const std::functio
     return mesh;
 }
 
+// Concatenates a patch into a mesh (nodes not merged: patch seams share positions bit for bit).
+inline void appendPatch(Mesh& into, const Mesh& patch) {
+    const auto offset = into.nodeCount();
+    into.points.insert(into.points.end(), patch.points.begin(), patch.points.end());
+    for (auto c : patch.connectivity) into.connectivity.push_back(c + offset);
+}
+
+// A w x h plate in z = 0 with a central hole of radius r, as the paper's plate: four transfinite
+// patches, each blending one outer edge (t = 0) with the facing arc of the hole (t = 1), so the
+// elements are curved; along_w / along_h elements along the long / short edges, `radial` from
+// edge to hole. Nodes counter-clockwise about +z. Geometry only: the caller adds the shader.
+inline Mesh holePlate(ElementType type, double w, double h, double r, int along_w, int along_h, int radial) {
+    const Vec3 corner[5] = {{-w / 2, -h / 2, 0}, {w / 2, -h / 2, 0}, {w / 2, h / 2, 0}, {-w / 2, h / 2, 0},
+                            {-w / 2, -h / 2, 0}};
+    double angle[5];
+    for (int k = 0; k < 4; ++k) angle[k] = std::atan2(corner[k].y(), corner[k].x());
+    angle[4] = angle[0] + 2 * M_PI;
+    const int along[4] = {along_w, along_h, along_w, along_h};
+    Mesh m;
+    m.type = type;
+    for (int k = 0; k < 4; ++k)
+        appendPatch(m, structuredPatch(type, along[k], radial, [&](double s, double t) {
+            const double a = (1 - s) * angle[k] + s * angle[k + 1];
+            const Vec3 hole(r * std::cos(a), r * std::sin(a), 0.0);
+            return Vec3((1 - t) * ((1 - s) * corner[k] + s * corner[k + 1]) + t * hole);
+        }));
+    return m;
+}
+
 // A cube-sphere: each cube face an n x n patch projected onto the sphere of `radius` (midside and
 // centre nodes too, so quadratic elements are curved), outward normals, per-face texture
 // coordinates in [0.3, 0.7], Catmull-Rom texture shading with `evaluation` (Benchmark 3 and the
@@ -191,9 +220,7 @@ inline Mesh cubeSphere(ElementType type, int n, double radius, const std::shared
         Mesh face = structuredPatch(type, n, n, [&](double s, double t) {
             return Vec3(radius * (nrm + (2 * s - 1) * u + (2 * t - 1) * v).normalized());
         }, &uv);
-        const auto offset = sphere.nodeCount();
-        sphere.points.insert(sphere.points.end(), face.points.begin(), face.points.end());
-        for (auto c : face.connectivity) sphere.connectivity.push_back(c + offset);
+        appendPatch(sphere, face);
         for (std::size_t i = 0; i < uv.size(); ++i) shader.uv.push_back(0.3 + 0.4 * uv[i]);
     }
     sphere.shader = shader;

@@ -45,24 +45,7 @@ Camera dicCamera(double angle_deg) {
 // magnification): speckles ~5 px across. Frame k: uniaxial tension along y with the bottom edge
 // held, strain rising linearly to kMaxStrain.
 Mesh dicPlate(int frames, const std::shared_ptr<Texture>& tex) {
-    const Vec3 corner[5] = {{-kPlateW / 2, -kPlateH / 2, 0}, {kPlateW / 2, -kPlateH / 2, 0}, {kPlateW / 2, kPlateH / 2, 0},
-                            {-kPlateW / 2, kPlateH / 2, 0}, {-kPlateW / 2, -kPlateH / 2, 0}};
-    double angle[5];
-    for (int k = 0; k < 4; ++k) angle[k] = std::atan2(corner[k].y(), corner[k].x());
-    angle[4] = angle[0] + 2 * M_PI;
-    const int along[4] = {kAlongW, kAlongH, kAlongW, kAlongH};
-    Mesh m;
-    m.type = ElementType::Quad8;
-    for (int k = 0; k < 4; ++k) {
-        const Mesh patch = structuredPatch(ElementType::Quad8, along[k], kRadial, [&](double s, double t) {
-            const double a = (1 - s) * angle[k] + s * angle[k + 1];
-            const Vec3 hole(kHoleRadius * std::cos(a), kHoleRadius * std::sin(a), 0.0);
-            return Vec3((1 - t) * ((1 - s) * corner[k] + s * corner[k + 1]) + t * hole);
-        });
-        const auto offset = m.nodeCount();
-        m.points.insert(m.points.end(), patch.points.begin(), patch.points.end());
-        for (auto c : patch.connectivity) m.connectivity.push_back(c + offset);
-    }
+    Mesh m = holePlate(ElementType::Quad8, kPlateW, kPlateH, kHoleRadius, kAlongW, kAlongH, kRadial);
     TextureShader shader;
     shader.texture = tex;
     shader.kernel = TextureKernel::CatmullRom;
