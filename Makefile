@@ -16,7 +16,7 @@ BUILD_TYPE ?= RelWithDebInfo
 JOBS       ?= 2
 PREFIX     ?= /usr/local
 
-.PHONY: all deps configure build test demo install clean bench accuracy-report validate
+.PHONY: all deps configure build test demo install clean bench bench-mpi accuracy-report validate
 
 all: build
 
@@ -48,6 +48,15 @@ BENCH_ARGS ?= --frames 16 --dic-runs 3 --compare-riley --riley-venv $(BUILD_DIR)
 
 bench: build
 	$(BUILD_DIR)/bin/dicraster-bench $(BENCH_ARGS)
+
+# `make bench-mpi` (Testing/Bench/README.md, "MPI scale-out"): the plate with a hole rendered
+# over 1, 2, 4 and 8 MPI ranks (oversubscribed on 2 cores), per-rank busy and waiting time, the
+# parallel efficiency, an Amdahl fit of the serial fraction and the efficiency it predicts at 64
+# ranks. About 2 minutes on the shared 2-core machine.
+BENCH_MPI_ARGS ?= --ranks 1,2,4,8 --repeats 3 --json $(BUILD_DIR)/bench-mpi.json
+
+bench-mpi: build
+	. $(BUILD_DIR)/env.sh && /usr/bin/python3 Testing/Bench/bench_mpi.py $(BENCH_MPI_ARGS)
 
 # `make accuracy-report` (Testing/Bench/README.md): speed against error per element type on a curved
 # shell, a plate with a hole and a sphere: our exact pathway at SS = 1-8, linear tessellations at

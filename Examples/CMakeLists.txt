@@ -34,6 +34,17 @@ if (DICRASTER_BUILD_TESTING)
     COMMAND dicraster-pipeline --make-example ${pipeline_dir}/plate.vtu)
   add_test(NAME dicraster-example-pipeline
     COMMAND dicraster-pipeline --displacement disp ${pipeline_dir}/plate.vtu ${pipeline_dir}/out)
+  # Examples/MPI/sweep.py on 2 ranks through pvbatch (issue 8), small; skipped without mpirun.
+  find_program(DICRASTER_MPIRUN mpirun)
+  if (DICRASTER_MPIRUN AND DICRASTER_PVBATCH)
+    add_test(NAME dicraster-example-mpi-sweep
+      COMMAND ${PROJECT_SOURCE_DIR}/cmake/with-env.sh ${PROJECT_BINARY_DIR}/env.sh
+              ${DICRASTER_PYTHON} -m dicraster.distribute 2 ${DICRASTER_PVBATCH} --symmetric
+              ${CMAKE_CURRENT_SOURCE_DIR}/MPI/sweep.py --out ${CMAKE_CURRENT_BINARY_DIR}/mpi-sweep
+              --frames 2 --size 160x120)
+    set_tests_properties(dicraster-example-mpi-sweep PROPERTIES
+      LABELS "vtk;example;mpi" TIMEOUT 180 PASS_REGULAR_EXPRESSION "files of 8 variants on 2 rank")
+  endif ()
   set_tests_properties(dicraster-example-pipeline-input PROPERTIES
     FIXTURES_SETUP dicraster_pipeline_input LABELS "vtk;example" TIMEOUT 60)
   set_tests_properties(dicraster-example-pipeline PROPERTIES

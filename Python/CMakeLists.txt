@@ -8,6 +8,7 @@ set(dicraster_python_files
   dicraster/__init__.py
   dicraster/__main__.py
   dicraster/cli.py
+  dicraster/distribute.py
   dicraster/groundtruth.py
   dicraster/images.py
   dicraster/manifest.py
@@ -18,6 +19,7 @@ set(dicraster_python_files
   dicraster/render.py
   dicraster/rig.py
   dicraster/sensor.py
+  dicraster/sweep.py
   dicraster/vtkerrors.py)
 
 set(dicraster_python_outputs)
@@ -78,7 +80,9 @@ if (DICRASTER_BUILD_TESTING)
   # pytest on the whole of Python/Testing. -rfEs lists failures, errors and skips (with reasons)
   # above the summary line; no cache provider: the source tree is shared by the two runs (and by
   # concurrent developers), so nothing is written into it.
-  set(pytest_args -q -rfEs -p no:cacheprovider --rootdir=${python_testing} ${python_testing})
+  # Python/Testing/MPI runs as tests of its own (below): each starts interpreters under mpirun.
+  set(pytest_args -q -rfEs -p no:cacheprovider --rootdir=${python_testing}
+      --ignore=${python_testing}/MPI ${python_testing})
   add_test(NAME dicraster-pytest-python3
     COMMAND ${with_env} ${DICRASTER_PYTHON} -m pytest ${pytest_args})
   # pvbatch runs a script or -c code, not `-m`; the pytest exit status becomes pvbatch's.
@@ -101,6 +105,23 @@ if (DICRASTER_BUILD_TESTING)
     PROPERTIES TIMEOUT 120 LABELS "vtk;python"
                # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  # MPI (issue 8): distributed renders against one process, kill and resume, the sweep driver;
+  # each skips (with its reason) where mpirun is not installed.
+  set(mpi_testing "${python_testing}/MPI")
+  set(mpi_pytest ${with_env} ${DICRASTER_PYTHON} -m pytest -q -rfEs -p no:cacheprovider
+      --rootdir=${mpi_testing})
+  add_test(NAME dicraster-mpi-identical
+    COMMAND ${mpi_pytest} ${mpi_testing}/test_mpi.py -k "identical or symmetric")
+  add_test(NAME dicraster-mpi-resume
+    COMMAND ${mpi_pytest} ${mpi_testing}/test_mpi.py -k "killed")
+  add_test(NAME dicraster-mpi-sweep
+    COMMAND ${mpi_pytest} ${mpi_testing}/test_sweep.py)
+  add_test(NAME dicraster-mpi-gather
+    COMMAND ${mpi_pytest} ${mpi_testing}/test_gather.py)
+  set_tests_properties(dicraster-mpi-identical dicraster-mpi-resume dicraster-mpi-sweep
+                       dicraster-mpi-gather
+    PROPERTIES TIMEOUT 180 LABELS "vtk;python;mpi"
+               ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;PYTHONDONTWRITEBYTECODE=1")
   set_tests_properties(dicraster-pytest-python3 dicraster-pytest-pvbatch
     PROPERTIES TIMEOUT 900 LABELS "vtk;python;pytest"
                # Each run renders for a while on 2 cores: not both at once.

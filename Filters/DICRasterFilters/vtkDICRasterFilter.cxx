@@ -1,6 +1,7 @@
 #include "vtkDICRasterFilter.h"
 #include "vtkDICCamera.h"
 #include "vtkDICCameraInternal.h"
+#include "vtkDICImageConversion.h"
 #include "vtkDICSceneConversion.h"
 #include "vtkDICSensorModelConversion.h"
 
@@ -9,15 +10,11 @@
 #include "vtkCompositeDataSet.h"
 #include "vtkDataObject.h"
 #include "vtkDataSet.h"
-#include "vtkDoubleArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkObjectFactory.h"
-#include "vtkPointData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 
@@ -70,87 +67,6 @@ std::string CameraName(Camera* camera, int index)
     }
   }
   return "camera" + std::to_string(index);
-}
-
-// Core's Image (row 0 = top of the sensor) as a VTK image (row j = sensor row h - 1 - j).
-vtkSmartPointer<vtkImageData> ToVTKImage(const dicraster::RenderResult& result,
-  const dicraster_vtk::ConvertedScene& converted, const dicraster::Camera& camera, bool truth)
-{
-  const dicraster::Image& image = result.image;
-  const int w = image.width, h = image.height, channels = image.channels;
-  const vtkIdType pixels = static_cast<vtkIdType>(w) * h;
-  auto output = vtkSmartPointer<vtkImageData>::New();
-  output->SetDimensions(w, h, 1);
-  output->SetSpacing(1.0, 1.0, 1.0);
-  output->SetOrigin(0.0, 0.0, 0.0);
-
-  auto sensorIndex = [&](vtkIdType p) {
-    const vtkIdType i = p % w, j = p / w;
-    return static_cast<std::size_t>((h - 1 - j) * static_cast<vtkIdType>(w) + i);
-  };
-
-  vtkNew<vtkDoubleArray> intensity;
-  intensity->SetName("intensity");
-  intensity->SetNumberOfComponents(channels);
-  intensity->SetNumberOfTuples(pixels);
-  double* values = intensity->GetPointer(0);
-  for (vtkIdType p = 0; p < pixels; ++p)
-  {
-    std::copy_n(image.values.data() + sensorIndex(p) * channels, channels, values + p * channels);
-  }
-  output->GetPointData()->SetScalars(intensity);
-  if (!truth)
-  {
-    return output;
-  }
-
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  vtkNew<vtkDoubleArray> depth;
-  depth->SetName("depth");
-  depth->SetNumberOfTuples(pixels);
-  vtkNew<vtkIdTypeArray> elementId;
-  elementId->SetName("element_id");
-  elementId->SetNumberOfTuples(pixels);
-  vtkNew<vtkIntArray> meshId;
-  meshId->SetName("mesh_id");
-  meshId->SetNumberOfTuples(pixels);
-  vtkNew<vtkDoubleArray> displacement;
-  displacement->SetName("displacement_px");
-  displacement->SetNumberOfComponents(2);
-  displacement->SetNumberOfTuples(pixels);
-  for (vtkIdType p = 0; p < pixels; ++p)
-  {
-    const std::size_t s = sensorIndex(p);
-    const int m = image.mesh_id[s];
-    if (m < 0)
-    {
-      depth->SetValue(p, nan);
-      elementId->SetValue(p, -1);
-      meshId->SetValue(p, -1);
-      displacement->SetTypedComponent(p, 0, nan);
-      displacement->SetTypedComponent(p, 1, nan);
-      continue;
-    }
-    const auto& origin = converted.Origins[static_cast<std::size_t>(m)];
-    const std::int64_t e = image.element_id[s];
-    depth->SetValue(p, image.depth[s]);
-    elementId->SetValue(p, origin.CellIds[static_cast<std::size_t>(e)]);
-    meshId->SetValue(p, origin.Leaf);
-    // One frame per update: frame 0 is the current configuration, frame -1 the reference.
-    const dicraster::Mesh& mesh = converted.Scene.meshes[static_cast<std::size_t>(m)];
-    const double xi = image.parent[2 * s], eta = image.parent[2 * s + 1];
-    const auto now = camera.project(dicraster::surfacePoint(mesh, e, xi, eta, 0));
-    const auto ref = camera.project(dicraster::surfacePoint(mesh, e, xi, eta, -1));
-    for (int c = 0; c < 2; ++c)
-    {
-      displacement->SetTypedComponent(p, c, now && ref ? (*now)[c] - (*ref)[c] : nan);
-    }
-  }
-  output->GetPointData()->AddArray(depth);
-  output->GetPointData()->AddArray(elementId);
-  output->GetPointData()->AddArray(meshId);
-  output->GetPointData()->AddArray(displacement);
-  return output;
 }
 
 std::string LeafName(vtkCompositeDataIterator* it)
@@ -506,8 +422,19 @@ int vtkDICRasterFilter::RequestData(
 
     const int cameraCount = static_cast<int>(prepared.Cameras.size());
     const std::vector<std::string>& names = prepared.Names;
+    if (this->ActiveCamera >= cameraCount)
+    {
+      vtkErrorMacro("ActiveCamera " << this->ActiveCamera << " is not a camera: the filter has "
+                                    << cameraCount << " (0 ... " << cameraCount - 1 << ").");
+      return 0;
+    }
     for (int c = 0; c < cameraCount; ++c)
     {
+      if (this->ActiveCamera >= 0 && c != this->ActiveCamera)
+      {
+        images.emplace_back();
+        continue;
+      }
       if (this->CheckAbort())
       {
         throw dicraster::Cancelled();
@@ -534,7 +461,7 @@ int vtkDICRasterFilter::RequestData(
                                    << report.off_sensor << ", degenerate: " << report.degenerate
                                    << ").");
       }
-      images.push_back(ToVTKImage(result, scene, camera, this->OutputTruthArrays));
+      images.push_back(dicraster_vtk::ToVTKImage(result, scene, camera, this->OutputTruthArrays));
     }
   }
   catch (const dicraster::Cancelled&)
@@ -607,6 +534,7 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumGeometricError: " << this->MaximumGeometricError << "\n";
   os << indent << "BackgroundValue: " << this->BackgroundValue << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "ActiveCamera: " << this->ActiveCamera << "\n";
   os << indent << "OutputTruthArrays: " << (this->OutputTruthArrays ? "On" : "Off") << "\n";
   os << indent << "CullBackFaces: " << (this->CullBackFaces ? "On" : "Off") << "\n";
   os << indent << "SkipUnsupportedCells: " << (this->SkipUnsupportedCells ? "On" : "Off") << "\n";

@@ -213,6 +213,18 @@ public:
 
   ///@{
   /**
+   * -1 (default): render every camera. k >= 0: render camera k only; the output still has one
+   * block per camera, the others empty (nullptr). For distributing a frame's cameras over
+   * processes (dicraster.distribute): camera k's image, its truth and its noise seed
+   * sensorSeed(SensorSeed, f, k) are those of a render of every camera. k beyond the last
+   * camera is an error.
+   */
+  vtkSetClampMacro(ActiveCamera, int, -1, VTK_INT_MAX);
+  vtkGetMacro(ActiveCamera, int);
+  ///@}
+
+  ///@{
+  /**
    * Adds the depth, element_id, mesh_id and displacement_px arrays. Default off.
    */
   vtkSetMacro(OutputTruthArrays, bool);
@@ -351,6 +363,7 @@ protected:
   double MaximumGeometricError = 0.0;
   double BackgroundValue = 0.0;
   int NumberOfThreads = 0;
+  int ActiveCamera = -1;
   bool OutputTruthArrays = false;
   bool CullBackFaces = false;
   bool SkipUnsupportedCells = false;

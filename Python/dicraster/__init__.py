@@ -18,7 +18,10 @@ and the Python helpers built on them:
     read_mesh(path)                   a reader for .e/.exo/.ex2, .vtu, .vtp, .vtk, .pvd set up
                                       the way the filter needs it (reference points + displacement)
 
-and the command line `dicraster render ...` (dicraster.cli; `dicraster render --help`).
+and the command line `dicraster render ...` (dicraster.cli; `dicraster render --help`). Under MPI
+(mpirun -np N pvbatch --symmetric script.py, or python3), render_sequence(..., distribute=True)
+and `dicraster render --mpi` share the frame x camera jobs over the ranks (dicraster.distribute);
+`dicraster sweep SWEEP.json` renders a parameter study (dicraster.sweep).
 
 Works in Debian's /usr/bin/python3 and in ParaView's pvpython/pvbatch (source build/env.sh to use
 a build tree, or after `make install`).

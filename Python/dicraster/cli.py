@@ -51,6 +51,14 @@ def _triple(text):
     return values
 
 
+def _coefficients(text):
+    try:
+        return [float(v) for v in text.replace(" ", "").split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") \
+            from None
+
+
 def _size(text):
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -181,6 +189,8 @@ def build_parser():
                         "+z side of the mesh)")
     g.add_argument("--up", type=_triple, default=[0.0, 1.0, 0.0], metavar="X,Y,Z",
                    help="stereo rig: world direction shown as image up (default 0,1,0)")
+    g.add_argument("--distortion", type=_coefficients, metavar="K1,K2,P1,P2[,K3]",
+                   help="the stereo rig's lens distortion (OpenCV distCoeffs; default none)")
     g.add_argument("--image-size", type=_size, default=(2464, 2056), metavar="WxH",
                    help="stereo rig: sensor size in pixels (default 2464x2056)")
     g.add_argument("--focal-length", type=float, default=50.0, metavar="MM",
@@ -217,6 +227,12 @@ def build_parser():
                    help="continue a killed or interrupted run into the same --out: files its "
                         "record lists with an unchanged size and sha256 are kept, the rest are "
                         "rendered (refused if the settings differ)")
+    g.add_argument("--mpi", action="store_true",
+                   help="under mpirun (mpirun -np N dicraster render --mpi ...): the ranks "
+                        "share the frame x camera jobs (handed out on request), writing into "
+                        "--out; rank 0 merges the record and writes the manifest; the files "
+                        "are those of one process, bit for bit; --resume works on any number "
+                        "of ranks. Without mpirun: one process")
     g.add_argument("--memory-budget", type=_memory_size, metavar="SIZE",
                    help="refuse (exit 1, before writing anything) when the memory estimate "
                         "exceeds SIZE, e.g. 4G, 512M (binary units) or a byte count")
@@ -246,7 +262,38 @@ def build_parser():
     g.add_argument("--noise-seed", type=int, default=0, metavar="SEED",
                    help="seed of the sensor noise (default 0); frame f of camera c draws with "
                         "sensorSeed(SEED, f, c), so every file is reproducible")
+    w = sub.add_parser(
+        "sweep", help="render a parameter study (a JSON sweep description) with a manifest "
+                      "mapping each file to its parameters",
+        description=sweep_doc(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    w.add_argument("sweep", metavar="SWEEP.json", help="the sweep description")
+    w.add_argument("--out", "-o", metavar="DIR", help="output directory (default: the "
+                   "description's \"out\")")
+    w.add_argument("--mpi", action="store_true", help="under mpirun: the ranks share each "
+                   "variant's jobs (as render --mpi)")
+    w.add_argument("--resume", action="store_true", help="continue a killed sweep")
+    w.add_argument("--quiet", "-q", action="store_true", help="no progress bars or summaries")
     return parser
+
+
+def sweep_doc():
+    from . import sweep
+
+    return sweep.__doc__
+
+
+def run_sweep(args):
+    from . import sweep
+
+    spec = sweep.load(args.sweep)
+    out = args.out or spec.get("out")
+    if not out:
+        raise CLIError("no output directory: give --out or \"out\" in the sweep description")
+    path = sweep.run(spec, out, mpi=args.mpi, resume=args.resume, quiet=args.quiet)
+    if path and not args.quiet:
+        print(f"dicraster: sweep of {len(sweep.variants(spec))} variants finished; manifest "
+              f"{path}", file=sys.stderr)
+    return 0
 
 
 # --option -> SensorModel field; each given one turns the sensor model on.
@@ -326,7 +373,7 @@ def stereo_cameras(args, points):
     return stereo_rig(standoff, angle, baseline=args.baseline if args.stereo_angle else None,
                       target=centre, image_size=(w, h), focal_length_mm=args.focal_length,
                       pixel_size_mm=args.pixel_size, up=args.up,
-                      view_direction=args.view_direction)
+                      view_direction=args.view_direction, distortion=args.distortion)
 
 
 def make_speckle(diameter, resolution, fill, seed, bit_depth):
@@ -440,10 +487,11 @@ def run_render(args):
                               scale=args.scale, name_pattern=args.name_pattern,
                               progress=not args.quiet, resume=args.resume,
                               memory_budget=args.memory_budget, run_info=run_info,
-                              sensor=sensor, **common)
-    if not args.quiet:
+                              sensor=sensor, distribute=args.mpi, **common)
+    if not args.quiet and getattr(written, "distribution", True) is not None:  # rank 0 only
         jobs = len(frames) * len(cameras)
-        images = written.rendered
+        spread = getattr(written, "distribution", None)
+        images = sum(r["jobs"] for r in spread["per_rank"]) if spread else written.rendered
         note = f" ({jobs - images} already finished, kept)" if args.resume else ""
         print(f"dicraster: wrote {images} images{note} ({len(frames)} frames x {len(cameras)} "
               f"cameras){' with truth' if args.truth else ''}"
@@ -489,6 +537,8 @@ def main(argv=None):
     try:
         if args.command == "render":
             return run_render(args)
+        if args.command == "sweep":
+            return run_sweep(args)
     except KeyboardInterrupt as e:
         # 128 + the signal: what a shell reports for a command the signal ended.
         signum = getattr(e, "signum", signal.SIGINT)

@@ -7,7 +7,10 @@ record   <out>/dicraster-record.jsonl, JSON lines. The first holds the settings 
          appended after the file was renamed into place, so a listed file was complete when it
          was listed. A run killed while appending leaves at most a torn last line, which is
          ignored. Resuming re-hashes every listed file and renders again whatever is missing,
-         listed with another size or hash, or not listed at all.
+         listed with another size or hash, or not listed at all. The ranks of a distributed
+         run other than 0 each append to their own <out>/dicraster-record.rank<k>.jsonl
+         (PART_RECORD); rank 0 merges them at the end, and a run resuming after a kill (on any
+         number of ranks, or in one process) reads them too.
 manifest <out>/manifest.json, written (under a temporary name, then renamed) only when every
          file of the run is finished and removed when a run starts, so its presence means the
          directory holds the complete set it lists: every file with size and sha256, the
@@ -24,6 +27,9 @@ import os
 import platform
 
 RECORD = "dicraster-record.jsonl"
+# A distributed run's ranks other than 0 each keep their own record (distribute.py), merged
+# into RECORD by rank 0 at the end, or by the next run that resumes after a kill.
+PART_RECORD = "dicraster-record.rank{rank}.jsonl"
 MANIFEST = "manifest.json"
 RECORD_VERSION = 1
 
@@ -213,13 +219,20 @@ class OutputRecord:
     """The record of one output directory (module docstring). Use as a context manager: it
     holds the directory's lock until closed."""
 
-    def __init__(self, out_dir, fingerprint, resume):
+    def __init__(self, out_dir, fingerprint, resume, part=None):
+        """part=None: the directory's record (locked; the parts of a distributed run are
+        merged into it when resuming, removed otherwise). part=k: rank k's part record of a
+        distributed run (PART_RECORD), which rank 0's lock covers; never resumed from."""
         self.out_dir = os.fspath(out_dir)
-        self.path = os.path.join(self.out_dir, RECORD)
+        self.path = os.path.join(self.out_dir, RECORD if part is None else
+                                 PART_RECORD.format(rank=part))
         self.fingerprint = json.loads(json.dumps(fingerprint))  # as it reads back
         self.entries = {}   # file -> entry, finished files (verified when resumed)
         self.found = set()  # files a resumed run found finished
         self._fd = None
+        self._lock = None
+        if part is not None:
+            return
         self._lock = os.open(self.out_dir, os.O_RDONLY)
         try:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -228,16 +241,30 @@ class OutputRecord:
             raise ValueError(f"{self.out_dir}: another dicraster render is writing there") \
                 from None
         try:
+            parts = self.part_records()
             if resume:
-                self._load()
+                for path in [self.path] + parts:
+                    self._load(path)
+                self.found = set(self.entries)
+                if parts and self.entries:
+                    self.write_all()  # the parts' entries, before the parts go
+            for path in parts:
+                os.remove(path)
+            for tmp in glob.glob(os.path.join(glob.escape(self.out_dir),
+                                              "." + PART_RECORD.format(rank="*") + ".*.tmp")):
+                os.remove(tmp)
         except BaseException:
             self.close()
             raise
 
-    def _load(self):
-        if not os.path.isfile(self.path):
+    def part_records(self):
+        pattern = os.path.join(glob.escape(self.out_dir), PART_RECORD.format(rank="*"))
+        return sorted(glob.glob(pattern))
+
+    def _load(self, path):
+        if not os.path.isfile(path):
             return
-        with open(self.path, encoding="utf-8", errors="replace") as f:
+        with open(path, encoding="utf-8", errors="replace") as f:
             lines = f.read().splitlines()
         rows = []
         for line in lines:
@@ -246,7 +273,7 @@ class OutputRecord:
             except ValueError:
                 continue  # a torn last line of a killed run
         if not rows or rows[0].get("record") != RECORD_VERSION:
-            raise ValueError(f"{self.path}: not a dicraster record; use another output "
+            raise ValueError(f"{path}: not a dicraster record; use another output "
                              "directory or render without resume")
         old = rows[0].get("fingerprint", {})
         if old != self.fingerprint:
@@ -263,7 +290,6 @@ class OutputRecord:
                     or sha256_of(path) != entry.get("sha256"):
                 continue
             self.entries[name] = entry
-        self.found = set(self.entries)
 
     def done(self, name):
         return name in self.entries
@@ -285,16 +311,32 @@ class OutputRecord:
         if not write:
             return entry
         if self._fd is None:
-            # Started with what is finished so far, then appended to: a run that fails before
-            # its first image leaves no record, a resumed one a record of verified files only.
-            header = {"record": RECORD_VERSION, "fingerprint": self.fingerprint}
-            text = "".join(json.dumps(row, sort_keys=True) + "\n"
-                           for row in [header, *self.entries.values()])
-            atomic_write_text(self.path, text)
-            self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+            self.write_all()
         else:
             os.write(self._fd, (json.dumps(entry, sort_keys=True) + "\n").encode())
         return entry
+
+    def write_all(self):
+        """(Re)writes the record: the fingerprint and every entry, then appended to. Started
+        with what is finished so far: a run that fails before its first image leaves no
+        record, a resumed one a record of verified files only."""
+        if self._fd is not None:
+            os.close(self._fd)
+        header = {"record": RECORD_VERSION, "fingerprint": self.fingerprint}
+        text = "".join(json.dumps(row, sort_keys=True) + "\n"
+                       for row in [header, *self.entries.values()])
+        atomic_write_text(self.path, text)
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+
+    def merge(self, entries):
+        """Adds entries another process recorded (a distributed run's ranks), appending them."""
+        for entry in entries:
+            self.entries[entry["file"]] = entry
+        if self._fd is None:
+            self.write_all()
+            return
+        os.write(self._fd, "".join(json.dumps(e, sort_keys=True) + "\n"
+                                   for e in entries).encode())
 
     def close(self):
         if self._fd is not None:

@@ -249,6 +249,13 @@ def _time_source(plate, element):
     return KirschHistory()
 
 
+def time_series(plate=PlateWithHole(), element="quad8"):
+    """The example as an in-memory source: TIME_STEPS t_k = k / (frames - 1), the reference grid
+    with the DISPLACEMENT point array of each step (what write_exodus writes). Under MPI every
+    rank can build its own, where vtkExodusIIWriter would write collectively."""
+    return _time_source(plate, element)
+
+
 def write_exodus(path, plate=PlateWithHole(), element="quad8"):
     """Writes the example as an Exodus II file: one element block (id 1) of QUAD8 or TRI6
     elements, the reference coordinates (doubles), and the nodal variable DISP (DISP_X, DISP_Y,

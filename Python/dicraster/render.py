@@ -237,6 +237,17 @@ def _write_calibration(cam, path):
     return path
 
 
+def start_run(plan, record, out_dir):
+    """What a run does before rendering: removes the temporaries and the manifest a killed run
+    left and writes the calibration files that are not finished."""
+    record.remove_stale_temporaries(plan.outputs + [mf.RECORD, mf.MANIFEST])
+    mf.remove_manifest(out_dir)  # present only while it describes a complete run
+    for cam, name, file in zip(plan.cameras, plan.names, plan.calibrations):
+        if not record.done(file):
+            path = _write_calibration(cam, os.path.join(out_dir, file))
+            record.add(path, write=False, kind="calibration", camera=name)
+
+
 def _render_frame(filt, errors, guard, frame, t, cameras, progress_note):
     """Updates the filter for time t; its output, one image per camera. An interrupt during the
     render (the filter aborted) raises Interrupted, without the filter's warning about it."""
@@ -289,69 +300,17 @@ def check_time_steps(steps, what):
                          f"steps, {detail}); is the file truncated or corrupt?")
 
 
-def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None, texture=None,
-                    subsampling=2, format="tiff", bit_depth=None, scale=None,
-                    name_pattern="{camera}_{frame:04d}.{ext}", progress=True, resume=False,
-                    truth=False, manifest=True, memory_budget=None, run_info=None, sensor=None,
-                    **filter_options):
-    """Renders every time step x camera of `source` with vtkDICRasterFilter into image files.
+class Plan:
+    """What a sequence render was asked for, checked and set up (_plan): the filter, the jobs
+    (frame, time, camera index) -> file names, the files in output order and the record's
+    fingerprint. render_sequence runs it in this process, distribute.py over MPI ranks."""
 
-    source       a VTK algorithm (a reader: its TIME_STEPS are rendered) or a mesh data object.
-    cameras      vtkDICCamera or a sequence of them.
-    out_dir      created if missing.
-    time_steps   times to render; None = all of the source's TIME_STEPS (one image per camera
-                 when it has none).
-    displacement name of the 3-component point array of displacements (None = undeformed).
-    texture      None, a vtkImageData, an algorithm producing one (vtkDICSpeckleSource) or an
-                 image file path; given, the shading is SHADING_TEXTURE unless filter_options
-                 says otherwise.
-    format       "tiff", "png" or "bmp" (BMP is 8-bit only), written with VTK's writers.
-    bit_depth    grey-level bits, 8 ... 16 (default: the sensor's bit_depth, else 8): 8-bit
-                 files for 8, 16-bit files holding 0 ... 2**bit_depth - 1 (unshifted) above.
-    scale        how intensities become grey levels: with M = 2**bit_depth - 1,
-                     g = floor(clamp((I - lo) / (hi - lo), 0, 1) * M + 1/2)
-                 where (lo, hi) = (0, full scale) for scale=None, (0, scale) for a number, or the
-                 pair given. The full scale is the maximum of the texture's scalar type for an
-                 integer texture (255 for 8-bit, 65535 for 16-bit) and 1.0 for a float texture or
-                 nodal/analytic shading. So an 8-bit texture keeps its grey levels in an 8-bit
-                 file and is multiplied by 65535/255 = 257 in a 16-bit one.
-    name_pattern file name per image; fields camera (name), index (camera index), frame (frame
-                 number, see frame_numbers), time, ext ("tiff", "png", "bmp").
-    progress     a progress bar on stderr (tqdm when installed).
-    resume       keep the files a previous run into `out_dir` finished: every file its record
-                 (manifest.RECORD) lists with the size and sha256 it still has is not rendered
-                 again; anything else is. Refused (ValueError) when the record was made with
-                 other settings (cameras, mesh, texture, options, format, names).
-    truth        also write the filter's displacement_px truth (project(x now) - project(x at
-                 the reference) of the material point each pixel sees, pixels, NaN off the mesh)
-                 as two 32-bit float TIFFs beside each image, <image stem>_u.tiff (along image
-                 columns) and _v.tiff (along rows), row 0 = top.
-    manifest     write manifest.json (manifest.MANIFEST) when every file is finished.
-    memory_budget  bytes (or a size like "4G"): refuse (MemoryBudgetError) before writing
-                 anything when estimate_memory exceeds it.
-    run_info     JSON values added to the manifest's scene as "run" (the command line, ...).
-    sensor       None (ideal images), or a camera sensor model: a dicraster.SensorModel or a
-                 dict of its fields (psf_sigma_px, electrons_per_unit, input_full_scale,
-                 full_well_electrons, shot_noise, read_noise_electrons, dn_per_unit,
-                 black_level, bit_depth, seed; sensor.py), applied by the filter after the
-                 resolve and quantised to the file's bit depth. Without dn_per_unit the grey
-                 levels are those `scale` gives (plus black_level), with the noise; camera c of
-                 frame f gets the seed sensorSeed(seed, f, c), so files are reproducible one by
-                 one. Recorded in the record's fingerprint and the manifest.
-    filter_options  further vtkDICRasterFilter settings, e.g. threads=4, background=0.0,
-                 shading="analytic", texture_interpolation="linear" (see apply_filter_option).
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
 
-    Each camera's calibration is written beside the images as <camera>.yaml
-    (vtkDICCamera.WriteOpenCVFile, cv::FileStorage layout). Every file is written under a
-    temporary name and renamed when complete, then recorded (name, size, sha256) in the record;
-    temporaries a killed run left are removed. The frames are rendered and written one at a
-    time, so memory does not grow with their number. SIGINT (Ctrl-C) and SIGTERM stop the
-    render at its next tile (progress.InterruptGuard), keep what is finished and raise
-    progress.Interrupted (a KeyboardInterrupt). Returns the run's files: the calibration files,
-    then per frame and camera the image (and its truth files), frame-major. Raises
-    ValueError/TypeError for bad arguments and VTKError when VTK reports an error while reading
-    or rendering.
-    """
+
+def _plan(source, cameras, time_steps, displacement, texture, subsampling, format, bit_depth,
+          scale, name_pattern, truth, memory_budget, sensor, filter_options):
     cameras = _camera_list(cameras)
     fmt = FORMATS.get(str(format).lower())
     if fmt is None:
@@ -423,15 +382,126 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
     if sensor_values is not None:  # absent without one, so that older records still resume
         fingerprint["sensor"] = mf.sensor_settings(filt)
 
-    os.makedirs(out_dir, exist_ok=True)
+    return Plan(filt=filt, errors=errors, cameras=cameras, names=names, jobs=jobs,
+                outputs=outputs, calibrations=calibrations, fingerprint=fingerprint,
+                frames=frames, steps=steps, all_steps=all_steps, fmt=fmt, bit_depth=bit_depth,
+                scale=scale, lo_hi=lo_hi, full_scale=full_scale, sensor_values=sensor_values,
+                name_pattern=name_pattern, truth=truth)
+
+
+def manifest_scene(plan, displacement, run_info):
+    """The manifest's scene (JSON values) of a finished plan."""
+    fingerprint, names, cameras, filt = plan.fingerprint, plan.names, plan.cameras, plan.filt
+    fmt, bit_depth, lo_hi = plan.fmt, plan.bit_depth, plan.lo_hi
+    name_pattern, truth, all_steps = plan.name_pattern, plan.truth, plan.all_steps
+    frames, steps = plan.frames, plan.steps
+    return {
+        "source": fingerprint["source"], "displacement": displacement,
+        "time_steps": list(all_steps), "frames": frames, "times": steps,
+        "cameras": [{"name": n, "calibration": f"{n}.yaml", **mf.camera_parameters(c)}
+                    for n, c in zip(names, cameras)],
+        "texture": fingerprint["texture"],
+        "options": {"format": fmt, "bit_depth": bit_depth, "scale": list(lo_hi),
+                    "name_pattern": name_pattern, "truth": bool(truth),
+                    "subsampling": filt.GetSubSampling(),
+                    "threads": filt.GetNumberOfThreads(),
+                    "filter": fingerprint["filter"],
+                    "sensor": fingerprint.get("sensor")},
+        "run": run_info}
+
+
+def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None, texture=None,
+                    subsampling=2, format="tiff", bit_depth=None, scale=None,
+                    name_pattern="{camera}_{frame:04d}.{ext}", progress=True, resume=False,
+                    truth=False, manifest=True, memory_budget=None, run_info=None, sensor=None,
+                    distribute=False,
+                    **filter_options):
+    """Renders every time step x camera of `source` with vtkDICRasterFilter into image files.
+
+    source       a VTK algorithm (a reader: its TIME_STEPS are rendered) or a mesh data object.
+    cameras      vtkDICCamera or a sequence of them.
+    out_dir      created if missing.
+    time_steps   times to render; None = all of the source's TIME_STEPS (one image per camera
+                 when it has none).
+    displacement name of the 3-component point array of displacements (None = undeformed).
+    texture      None, a vtkImageData, an algorithm producing one (vtkDICSpeckleSource) or an
+                 image file path; given, the shading is SHADING_TEXTURE unless filter_options
+                 says otherwise.
+    format       "tiff", "png" or "bmp" (BMP is 8-bit only), written with VTK's writers.
+    bit_depth    grey-level bits, 8 ... 16 (default: the sensor's bit_depth, else 8): 8-bit
+                 files for 8, 16-bit files holding 0 ... 2**bit_depth - 1 (unshifted) above.
+    scale        how intensities become grey levels: with M = 2**bit_depth - 1,
+                     g = floor(clamp((I - lo) / (hi - lo), 0, 1) * M + 1/2)
+                 where (lo, hi) = (0, full scale) for scale=None, (0, scale) for a number, or the
+                 pair given. The full scale is the maximum of the texture's scalar type for an
+                 integer texture (255 for 8-bit, 65535 for 16-bit) and 1.0 for a float texture or
+                 nodal/analytic shading. So an 8-bit texture keeps its grey levels in an 8-bit
+                 file and is multiplied by 65535/255 = 257 in a 16-bit one.
+    name_pattern file name per image; fields camera (name), index (camera index), frame (frame
+                 number, see frame_numbers), time, ext ("tiff", "png", "bmp").
+    progress     a progress bar on stderr (tqdm when installed).
+    resume       keep the files a previous run into `out_dir` finished: every file its record
+                 (manifest.RECORD) lists with the size and sha256 it still has is not rendered
+                 again; anything else is. Refused (ValueError) when the record was made with
+                 other settings (cameras, mesh, texture, options, format, names).
+    truth        also write the filter's displacement_px truth (project(x now) - project(x at
+                 the reference) of the material point each pixel sees, pixels, NaN off the mesh)
+                 as two 32-bit float TIFFs beside each image, <image stem>_u.tiff (along image
+                 columns) and _v.tiff (along rows), row 0 = top.
+    manifest     write manifest.json (manifest.MANIFEST) when every file is finished.
+    memory_budget  bytes (or a size like "4G"): refuse (MemoryBudgetError) before writing
+                 anything when estimate_memory exceeds it.
+    run_info     JSON values added to the manifest's scene as "run" (the command line, ...).
+    sensor       None (ideal images), or a camera sensor model: a dicraster.SensorModel or a
+                 dict of its fields (psf_sigma_px, electrons_per_unit, input_full_scale,
+                 full_well_electrons, shot_noise, read_noise_electrons, dn_per_unit,
+                 black_level, bit_depth, seed; sensor.py), applied by the filter after the
+                 resolve and quantised to the file's bit depth. Without dn_per_unit the grey
+                 levels are those `scale` gives (plus black_level), with the noise; camera c of
+                 frame f gets the seed sensorSeed(seed, f, c), so files are reproducible one by
+                 one. Recorded in the record's fingerprint and the manifest.
+    distribute   under MPI (mpirun -np N pvbatch|python3 script.py, every rank calling
+                 render_sequence with the same arguments): the frame x camera jobs are handed
+                 out to the ranks on request (dicraster.distribute), each rank writing its
+                 files into out_dir; rank 0 keeps the record and writes the manifest. The files
+                 are bit for bit those of a run in one process. Without MPI (a plain python3,
+                 not started by mpirun) the same as distribute=False.
+    filter_options  further vtkDICRasterFilter settings, e.g. threads=4, background=0.0,
+                 shading="analytic", texture_interpolation="linear" (see apply_filter_option).
+
+    Each camera's calibration is written beside the images as <camera>.yaml
+    (vtkDICCamera.WriteOpenCVFile, cv::FileStorage layout). Every file is written under a
+    temporary name and renamed when complete, then recorded (name, size, sha256) in the record;
+    temporaries a killed run left are removed. The frames are rendered and written one at a
+    time, so memory does not grow with their number. SIGINT (Ctrl-C) and SIGTERM stop the
+    render at its next tile (progress.InterruptGuard), keep what is finished and raise
+    progress.Interrupted (a KeyboardInterrupt). Returns the run's files: the calibration files,
+    then per frame and camera the image (and its truth files), frame-major. Raises
+    ValueError/TypeError for bad arguments and VTKError when VTK reports an error while reading
+    or rendering.
+    """
+    def make_plan():
+        plan = _plan(source, cameras, time_steps, displacement, texture, subsampling, format,
+                     bit_depth, scale, name_pattern, truth, memory_budget, sensor,
+                     filter_options)
+        os.makedirs(out_dir, exist_ok=True)
+        return plan
+
     out_dir = os.fspath(out_dir)
+    if distribute:
+        from . import distribute as dist
+        controller = dist.controller()
+        if controller is not None:  # under MPI, also on one rank (mpirun -np 1, pvbatch)
+            return dist.render_distributed(make_plan, controller, out_dir, progress, resume,
+                                           manifest, displacement, run_info)
+    plan = make_plan()
+    filt, errors, names, cameras = plan.filt, plan.errors, plan.names, plan.cameras
+    jobs, outputs = plan.jobs, plan.outputs
+    fingerprint, frames, steps = plan.fingerprint, plan.frames, plan.steps
+    fmt, bit_depth, scale, full_scale = plan.fmt, plan.bit_depth, plan.scale, plan.full_scale
+    sensor_values = plan.sensor_values
     with mf.OutputRecord(out_dir, fingerprint, resume) as record, InterruptGuard() as guard:
-        record.remove_stale_temporaries(outputs + [mf.RECORD, mf.MANIFEST])
-        mf.remove_manifest(out_dir)  # present only while it describes a complete run
-        for cam, name, file in zip(cameras, names, calibrations):
-            if not record.done(file):
-                path = _write_calibration(cam, os.path.join(out_dir, file))
-                record.add(path, write=False, kind="calibration", camera=name)
+        start_run(plan, record, out_dir)
         finished = sum(all(record.done(f) for f in job) for job in jobs.values())
         total, kept_jobs = len(jobs), finished
 
@@ -465,19 +535,7 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
             filt.RemoveObserver(observer)
             errors.close()
         if manifest:
-            scene = {
-                "source": fingerprint["source"], "displacement": displacement,
-                "time_steps": list(all_steps), "frames": frames, "times": steps,
-                "cameras": [{"name": n, "calibration": f"{n}.yaml", **mf.camera_parameters(c)}
-                            for n, c in zip(names, cameras)],
-                "texture": fingerprint["texture"],
-                "options": {"format": fmt, "bit_depth": bit_depth, "scale": list(lo_hi),
-                            "name_pattern": name_pattern, "truth": bool(truth),
-                            "subsampling": filt.GetSubSampling(),
-                            "threads": filt.GetNumberOfThreads(),
-                            "filter": fingerprint["filter"],
-                            "sensor": fingerprint.get("sensor")},
-                "run": run_info}
+            scene = manifest_scene(plan, displacement, run_info)
             mf.write_manifest(out_dir, outputs, scene, record.entries)
         kept = sorted(record.found & set(outputs))
     return RenderedFiles([os.path.join(out_dir, f) for f in outputs], kept,
