@@ -19,6 +19,7 @@ add_library(DICRasterCore
   src/binning.cpp
   src/raster.cpp
   src/render.cpp
+  src/geometry_cache.cpp
   src/calibration_target.cpp
   src/sensor_model.cpp
   src/simd/hull_compact.cpp

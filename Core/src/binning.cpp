@@ -61,32 +61,41 @@ void forEachTile(const Box2& box, const TileGrid& grid, const DistortedTileBound
 }
 
 template <class F>
-void forEachElementBox(const PreparedScene& scene, F&& f) {
-    for (std::size_t m = 0; m < scene.meshes.size(); ++m)
-        std::visit(
-            [&](const auto& elements) {
-                for (std::size_t e = 0; e < elements.size(); ++e)
-                    f(static_cast<std::int32_t>(m), static_cast<std::int32_t>(e), elements[e].box);
-            },
-            scene.meshes[m].elements);
+void forEachElementBox(const PreparedMesh& mesh, F&& f) {
+    std::visit(
+        [&](const auto& elements) {
+            for (std::size_t e = 0; e < elements.size(); ++e) f(static_cast<std::int32_t>(e), elements[e].box);
+        },
+        mesh.elements);
 }
 
 }  // namespace
 
-TileBins binElements(const PreparedScene& scene, const TileGrid& grid,
-                     const DistortedTileBounds* distorted, RenderReport& report) {
+TileBins binElements(const PreparedScene& scene, const TileGrid& grid, const DistortedTileBounds* distorted,
+                     RenderReport& report, const std::vector<const TileBins*>& reuse) {
     TileBins bins;
     const int tiles = grid.tileCount();
+    const auto meshes = static_cast<std::int32_t>(scene.meshes.size());
+    auto reused = [&](std::int32_t m) -> const TileBins* {
+        return static_cast<std::size_t>(m) < reuse.size() ? reuse[m] : nullptr;
+    };
     std::vector<std::int64_t> counts(tiles, 0);
     // Pass 1: overlaps per tile.
-    forEachElementBox(scene, [&](std::int32_t, std::int32_t, const Box2& box) {
-        bool any = false;
-        forEachTile(box, grid, distorted, [&](int t, const Overlap&) {
-            ++counts[t];
-            any = true;
+    for (std::int32_t m = 0; m < meshes; ++m) {
+        if (const TileBins* r = reused(m)) {
+            for (int t : r->active) counts[t] += r->offsets[t + 1] - r->offsets[t];
+            bins.off_sensor += r->off_sensor;
+            continue;
+        }
+        forEachElementBox(scene.meshes[m], [&](std::int32_t, const Box2& box) {
+            bool any = false;
+            forEachTile(box, grid, distorted, [&](int t, const Overlap&) {
+                ++counts[t];
+                any = true;
+            });
+            bins.off_sensor += any ? 0 : 1;
         });
-        report.off_sensor += any ? 0 : 1;
-    });
+    }
     // Pass 2: offsets and the active tiles, one allocation each.
     bins.offsets.assign(tiles + 1, 0);
     for (int t = 0; t < tiles; ++t) {
@@ -94,17 +103,38 @@ TileBins binElements(const PreparedScene& scene, const TileGrid& grid,
         if (counts[t] > 0) bins.active.push_back(t);
     }
     bins.overlaps.resize(static_cast<std::size_t>(bins.offsets[tiles]));
-    // Pass 3: fill, in scene order, so every tile sees its elements in the same order always.
+    // Pass 3: fill, in scene order, so every tile sees its elements in the same order always (a
+    // reused mesh's own bins are in that order too).
     std::vector<std::int64_t> cursor(bins.offsets.begin(), bins.offsets.end() - 1);
-    forEachElementBox(scene, [&](std::int32_t m, std::int32_t e, const Box2& box) {
-        forEachTile(box, grid, distorted, [&](int t, Overlap o) {
-            o.mesh = m;
-            o.element = e;
-            bins.overlaps[cursor[t]++] = o;
+    for (std::int32_t m = 0; m < meshes; ++m) {
+        if (const TileBins* r = reused(m)) {
+            for (int t : r->active) {
+                const auto first = r->overlaps.begin() + r->offsets[t], last = r->overlaps.begin() + r->offsets[t + 1];
+                std::copy(first, last, bins.overlaps.begin() + cursor[t]);
+                cursor[t] += last - first;
+            }
+            continue;
+        }
+        forEachElementBox(scene.meshes[m], [&](std::int32_t e, const Box2& box) {
+            forEachTile(box, grid, distorted, [&](int t, Overlap o) {
+                o.mesh = m;
+                o.element = e;
+                bins.overlaps[cursor[t]++] = o;
+            });
         });
-    });
+    }
+    report.off_sensor += bins.off_sensor;
     report.tile_overlaps = static_cast<std::int64_t>(bins.overlaps.size());
     return bins;
+}
+
+TileBins binMesh(const PreparedMesh& mesh, std::int32_t m, const TileGrid& grid, const DistortedTileBounds* distorted) {
+    // The scene's binning restricted to one mesh: a scene whose meshes before m are empty.
+    PreparedScene alone;
+    for (std::int32_t i = 0; i < m; ++i) alone.meshes.push_back(std::make_shared<PreparedMesh>());
+    alone.meshes.push_back(std::shared_ptr<const PreparedMesh>(std::shared_ptr<const PreparedMesh>{}, &mesh));
+    RenderReport unused;
+    return binElements(alone, grid, distorted, unused);
 }
 
 }  // namespace dicraster::detail

@@ -21,11 +21,16 @@ struct TileBins {
     std::vector<std::int64_t> offsets;  // tileCount + 1; overlaps of tile t: [offsets[t], offsets[t+1])
     std::vector<Overlap> overlaps;
     std::vector<int> active;            // tiles with at least one overlap, ascending
+    std::int64_t off_sensor = 0;        // elements that overlap no tile
 };
 
 // `distorted` is null for an undistorted camera, where sample boxes follow from the ideal raster
-// boxes directly. Elements that overlap no tile are counted in report.off_sensor.
-TileBins binElements(const PreparedScene& scene, const TileGrid& grid,
-                     const DistortedTileBounds* distorted, RenderReport& report);
+// boxes directly. Elements that overlap no tile are counted in report.off_sensor. `reuse[m]`,
+// where present and not null: mesh m's own bins (binMesh, same grid and camera), taken as they are.
+TileBins binElements(const PreparedScene& scene, const TileGrid& grid, const DistortedTileBounds* distorted,
+                     RenderReport& report, const std::vector<const TileBins*>& reuse = {});
+
+// The bins of mesh m alone (a static mesh binned once per camera, for binElements' `reuse`).
+TileBins binMesh(const PreparedMesh& mesh, std::int32_t m, const TileGrid& grid, const DistortedTileBounds* distorted);
 
 }  // namespace dicraster::detail

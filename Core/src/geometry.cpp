@@ -3,6 +3,8 @@
 #include "element_preparation.hpp"
 #include "kernels/parallelogram_homography.hpp"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -63,8 +65,6 @@ void buildLinear(const PreparedElement<T>& el, int k, const Projector& proj, std
             out.push_back(v);
         }
 }
-
-constexpr int kMaxLinearLevel = 8;
 
 template <ElementType T>
 void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& camera, const RenderOptions& options,
@@ -316,30 +316,83 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
     }
 }
 
-}  // namespace
-
-PreparedScene prepareScene(const Scene& scene, int frame, const Camera& camera,
-                           const RenderOptions& options, RenderReport& report, const Box2* ideal_sensor) {
+Frustum sceneFrustum(const Camera& camera, const Box2* ideal_sensor) {
     const auto& K = camera.intrinsics();
     // Sub-samples lie inside the pixel rectangle; a pixel of margin keeps rounding out of it.
     Box2 sensor{-1.5, -1.5, camera.width() + 0.5, camera.height() + 0.5};
     if (ideal_sensor) sensor = {ideal_sensor->x0 - 1.0, ideal_sensor->y0 - 1.0, ideal_sensor->x1 + 1.0, ideal_sensor->y1 + 1.0};
-    const Frustum frustum = !camera.isDistorted() || ideal_sensor
-                                ? Frustum(K.fx, K.fy, K.cx, K.cy, K.skew, sensor.x0, sensor.y0, sensor.x1, sensor.y1)
-                                : Frustum();
+    return !camera.isDistorted() || ideal_sensor
+               ? Frustum(K.fx, K.fy, K.cx, K.cy, K.skew, sensor.x0, sensor.y0, sensor.x1, sensor.y1)
+               : Frustum();
+}
+
+std::shared_ptr<const PreparedMesh> prepareOne(const Mesh& mesh, std::size_t m, int frame, const Camera& camera,
+                                               const RenderOptions& options, const Frustum& frustum,
+                                               RenderReport& report) {
+    auto out = std::make_shared<PreparedMesh>();
+    out->mesh = static_cast<int>(m);
+    out->type = mesh.type;
+    dispatchElement(mesh.type, [&]<ElementType T>() {
+        prepareMesh<T>(mesh, static_cast<int>(m), frame, camera, options, frustum, report, *out);
+    });
+    return out;
+}
+
+// The counters prepareMesh adds to. Every mesh, fresh or reused, reaches the report through this
+// (prepareScene), so a counter left out here is lost in every render, where its own tests see it,
+// rather than only in reused ones.
+void addGeometryCounts(RenderReport& into, const RenderReport& part) {
+    into.elements += part.elements;
+    into.behind_camera += part.behind_camera;
+    into.back_facing += part.back_facing;
+    into.degenerate += part.degenerate;
+    into.inadmissible += part.inadmissible;
+    into.inadmissible_elements.insert(into.inadmissible_elements.end(), part.inadmissible_elements.begin(),
+                                      part.inadmissible_elements.end());
+    into.linear_elements += part.linear_elements;
+    into.bilinear_elements += part.bilinear_elements;
+    into.subdivided_elements += part.subdivided_elements;
+    into.parallelogram_elements += part.parallelogram_elements;
+    into.max_error_bound_px = std::max(into.max_error_bound_px, part.max_error_bound_px);
+}
+
+}  // namespace
+
+PreparedScene prepareScene(const Scene& scene, int frame, const Camera& camera, const RenderOptions& options,
+                           RenderReport& report, const Box2* ideal_sensor, const StaticMeshes* statics) {
+    const Frustum frustum = sceneFrustum(camera, ideal_sensor);
     PreparedScene prepared;
     prepared.channels = scene.channels();
-    prepared.meshes.resize(scene.meshes.size());
+    // Mesh by mesh, in scene order, so that inadmissible_elements keeps scene order either way.
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-        const Mesh& mesh = scene.meshes[m];
-        PreparedMesh& out = prepared.meshes[m];
-        out.mesh = static_cast<int>(m);
-        out.type = mesh.type;
-        dispatchElement(mesh.type, [&]<ElementType T>() {
-            prepareMesh<T>(mesh, static_cast<int>(m), frame, camera, options, frustum, report, out);
-        });
+        if (statics && statics->meshes[m]) {
+            prepared.meshes.push_back(statics->meshes[m]->prepared);
+            addGeometryCounts(report, statics->meshes[m]->report);
+        } else {
+            RenderReport part;
+            prepared.meshes.push_back(prepareOne(scene.meshes[m], m, frame, camera, options, frustum, part));
+            addGeometryCounts(report, part);
+        }
     }
     return prepared;
+}
+
+StaticMesh prepareStaticMesh(const Mesh& mesh, std::size_t index, const Camera& camera, const RenderOptions& options,
+                             const Box2* ideal_sensor) {
+    StaticMesh s;
+    s.prepared = prepareOne(mesh, index, 0, camera, options, sceneFrustum(camera, ideal_sensor), s.report);
+    return s;
+}
+
+StaticMeshes prepareStaticMeshes(const Scene& scene, const Camera& camera, const RenderOptions& options,
+                                 const Box2* ideal_sensor) {
+    StaticMeshes statics;
+    statics.meshes.resize(scene.meshes.size());
+    tbb::parallel_for(std::size_t{0}, scene.meshes.size(), [&](std::size_t m) {
+        if (scene.meshes[m].displacements.empty())
+            statics.meshes[m] = prepareStaticMesh(scene.meshes[m], m, camera, options, ideal_sensor);
+    });
+    return statics;
 }
 
 }  // namespace dicraster::detail

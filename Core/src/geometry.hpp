@@ -17,6 +17,7 @@
 #include <dicraster/texture.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -97,6 +98,10 @@ struct LinearVertex {
     double qx, qy, inv_w;
 };
 
+// The finest Pathway::Linear subdivision: k-fold, k <= 8, so at most (k + 1)^2 vertices for a
+// quadrilateral, (k + 1)(k + 2) / 2 for a triangle (estimateMemory's bound).
+constexpr int kMaxLinearLevel = 8;
+
 template <ElementType T>
 using PreparedElements = std::vector<PreparedElement<T>>;
 
@@ -129,16 +134,62 @@ struct PreparedMesh {
     std::vector<LinearVertex> linear;   // Pathway::Linear elements' vertices
 };
 
+// The scene's meshes by index. A static mesh's record may be shared, read-only, with every other
+// frame rendered through the same camera (StaticMeshes).
+class PreparedMeshes {
+public:
+    const PreparedMesh& operator[](std::size_t m) const { return *meshes_[m]; }
+    std::size_t size() const { return meshes_.size(); }
+    void push_back(std::shared_ptr<const PreparedMesh> mesh) { meshes_.push_back(std::move(mesh)); }
+
+private:
+    std::vector<std::shared_ptr<const PreparedMesh>> meshes_;
+};
+
 struct PreparedScene {
-    std::vector<PreparedMesh> meshes;
+    PreparedMeshes meshes;
     int channels = 1;
+};
+
+// A static mesh (no displacements) prepared once for one camera, and what preparing it added to
+// the report: a frame that reuses it adds the same counts, so its report equals a fresh one's.
+struct TileBins;  // binning.hpp
+
+struct StaticMesh {
+    std::shared_ptr<const PreparedMesh> prepared;
+    RenderReport report;
+    std::shared_ptr<const TileBins> bins;  // its own bins for the camera's tile grid (binMesh), or null
+};
+struct StaticMeshes {
+    std::vector<std::optional<StaticMesh>> meshes;  // per scene mesh; empty: animated
 };
 
 // `ideal_sensor`: the box in ideal raster space that holds every valid sensor point (for a
 // distorted camera the union of DistortedTileBounds; null: computed for an undistorted camera,
 // unbounded for a distorted one). Elements reaching the camera plane are clipped to it.
+// `statics`: the static meshes already prepared for this camera, options and ideal_sensor
+// (prepareStaticMeshes); the others are prepared for `frame`.
 PreparedScene prepareScene(const Scene& scene, int frame, const Camera& camera,
                            const RenderOptions& options, RenderReport& report,
-                           const Box2* ideal_sensor = nullptr);
+                           const Box2* ideal_sensor = nullptr, const StaticMeshes* statics = nullptr);
+
+// A static mesh, scene index `index`, prepared for the camera (independently of the frame). The
+// record points into `mesh` (its analytic shader, its texture), which must outlive it.
+StaticMesh prepareStaticMesh(const Mesh& mesh, std::size_t index, const Camera& camera, const RenderOptions& options,
+                             const Box2* ideal_sensor = nullptr);
+
+// The meshes of `scene` at `frame` that `cache` (GeometryCache) holds prepared (and binned on
+// `grid`) for this camera and options, or prepares into it once a mesh looks the same two calls in
+// a row; the others (empty) are for prepareScene to prepare.
+struct TileGrid;
+struct DistortedTileBounds;  // sensor.hpp
+StaticMeshes cachedStaticMeshes(GeometryCache::Impl& cache, const Scene& scene, int frame, const Camera& camera,
+                                const RenderOptions& options, const Box2* ideal_sensor, const TileGrid& grid,
+                                const DistortedTileBounds* distorted);
+
+// Every static mesh of the scene prepared for the camera (independently of the frame), in
+// parallel over the meshes.
+StaticMeshes prepareStaticMeshes(const Scene& scene, const Camera& camera, const RenderOptions& options,
+                                 const Box2* ideal_sensor = nullptr);
 
 }  // namespace dicraster::detail

@@ -16,12 +16,60 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void resetScratch(TileScratch& s, int channels, double background) {
     const std::size_t count = s.samples.valid.size();
-    s.depth.assign(count, kInf);
+    if (s.depth_test)
+        s.depth.assign(count, kInf);
+    else if (s.keep_depth)
+        s.depth.resize(count);  // read (truth) only where a winner wrote it
     s.winner.assign(count, -1);
     s.xi.resize(count);   // read only where a winner wrote them
     s.eta.resize(count);
     s.value.assign(count * channels, background);
     s.batch.reserve(count);
+}
+
+// Pathways whose kernel writes each sample of its overlap at most once. Not Linear (neighbouring
+// sub-triangles both take a sample on their shared edge, within the edge tolerance) nor Cells
+// (sub-cells share boundaries; a folded cell's sheets overlap): those need the depth test even
+// alone. A pathway not listed keeps the depth test.
+bool writesEachSampleOnce(Pathway p) {
+    switch (p) {
+        case Pathway::Tri3:
+        case Pathway::Newton:
+        case Pathway::Quad4:
+        case Pathway::Homogeneous:
+        case Pathway::Parallelogram:
+            return true;
+        default:
+            return false;
+    }
+}
+
+// Whether the tile can go without a depth test and keep the depth-tested image bit for bit. Each
+// kernel writes only samples inside its overlap's box [x0, x1) x [y0, y1) (binning's box, already
+// grown by the hull and edge tolerances), so overlaps whose boxes are pairwise disjoint, each
+// writing a sample at most once, never meet in a sample: every covered sample is its one writer's,
+// as the depth test would also decide. The common case is a bin of one overlap (elements larger
+// than a tile). Nothing coarser is proven here: on a conforming mesh, even a convex closed surface
+// with back faces culled or a height field over the image plane, neighbouring elements both
+// cover the samples on their shared edge (the edge and domain tolerances keep the mesh
+// watertight), and which of the two a sample shows is the depth test's decision, by depths that
+// differ in the last bits; no order of writes reproduces it. So the test can only be dropped where
+// boxes do not meet, and the pairwise check is bounded to small bins (larger ones are conforming
+// patches whose boxes meet anyway).
+bool overlapsDisjoint(const RasterContext& ctx, std::int64_t begin, std::int64_t end) {
+    constexpr std::int64_t kMaxChecked = 8;
+    if (end - begin > kMaxChecked) return false;
+    for (std::int64_t k = begin; k < end; ++k) {
+        const Overlap& o = ctx.bins.overlaps[k];
+        const bool once = std::visit([&](const auto& elements) { return writesEachSampleOnce(elements[o.element].path); },
+                                     ctx.scene.meshes[o.mesh].elements);
+        if (!once) return false;
+        for (std::int64_t l = begin; l < k; ++l) {
+            const Overlap& p = ctx.bins.overlaps[l];
+            if (o.x0 < p.x1 && p.x0 < o.x1 && o.y0 < p.y1 && p.y0 < o.y1) return false;
+        }
+    }
+    return true;
 }
 
 void writeBackgroundTruth(Image& image, std::size_t p) {
@@ -37,9 +85,11 @@ void writeBackgroundTruth(Image& image, std::size_t p) {
 void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image) {
     mapTileSamples(ctx.camera, ctx.grid, tile, s.samples);
     const int channels = image.channels;
+    const std::int64_t begin = ctx.bins.offsets[tile], end = ctx.bins.offsets[tile + 1];
+    s.depth_test = ctx.depth_test == DepthTest::Always || !overlapsDisjoint(ctx, begin, end);
+    s.keep_depth = s.depth_test || ctx.truth;
     resetScratch(s, channels, ctx.background);
 
-    const std::int64_t begin = ctx.bins.offsets[tile], end = ctx.bins.offsets[tile + 1];
     // Visibility: every overlap writes the depth buffer; the winner keeps its parent coordinate.
     for (std::int64_t k = begin; k < end; ++k) {
         const Overlap& o = ctx.bins.overlaps[k];

@@ -19,6 +19,7 @@ struct RasterContext {
     double background;
     bool truth;
     bool simd;
+    DepthTest depth_test = DepthTest::Automatic;
 };
 
 void rasterTile(const RasterContext& ctx, int tile, TileScratch& scratch, Image& image);

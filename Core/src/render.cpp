@@ -12,9 +12,12 @@
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -44,6 +47,21 @@ void validateOptions(const RenderOptions& o) {
 
 int automaticTileSize(int S) { return std::max(4, 64 / S); }
 
+// A static mesh (no displacements) is the same in every frame: renderFrames prepares it once per
+// camera and every frame's render shares that record, when there is more than one frame to share it.
+// Pathway::Linear vertices an element may store (0 without a geometric tolerance).
+std::size_t linearVertexBound(ElementType type, const RenderOptions& options) {
+    if (!(options.max_geometric_error_px > 0.0) || type == ElementType::Tri3) return 0;
+    constexpr std::size_t k = detail::kMaxLinearLevel;
+    const bool triangle = type == ElementType::Tri6;
+    return triangle ? (k + 1) * (k + 2) / 2 : (k + 1) * (k + 1);
+}
+
+bool reusesStaticGeometry(const Scene& scene) {
+    return scene.frameCount() > 1 &&
+           std::any_of(scene.meshes.begin(), scene.meshes.end(), [](const Mesh& m) { return m.displacements.empty(); });
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -51,15 +69,24 @@ struct Renderer::Impl {
     RenderOptions options;
     detail::TileGrid grid;
     std::optional<detail::DistortedTileBounds> distorted;
+    // Where a distorted camera's valid sensor points lie in ideal raster space: elements that reach
+    // the camera plane are clipped to it.
+    std::optional<detail::Box2> ideal_sensor;
 
     Impl(Camera c, RenderOptions o)
         : camera(std::move(c)),
           options(o),
           grid(camera.width(), camera.height(), o.subsampling,
                o.tile_size > 0 ? o.tile_size : automaticTileSize(o.subsampling)) {
-        if (camera.isDistorted())
-            distorted = detail::computeDistortedTileBounds(camera, grid, options.threads);
+        if (!camera.isDistorted()) return;
+        distorted = detail::computeDistortedTileBounds(camera, grid, options.threads);
+        for (const detail::Box2& b : distorted->rows)
+            if (b.x0 <= b.x1 && b.y0 <= b.y1)
+                ideal_sensor = ideal_sensor ? detail::Box2{std::min(ideal_sensor->x0, b.x0), std::min(ideal_sensor->y0, b.y0),
+                                                           std::max(ideal_sensor->x1, b.x1), std::max(ideal_sensor->y1, b.y1)}
+                                            : b;
     }
+    const detail::Box2* idealSensor() const { return ideal_sensor ? &*ideal_sensor : nullptr; }
 };
 
 Renderer::Renderer(Camera camera, RenderOptions options) {
@@ -77,13 +104,33 @@ RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallb
     validate(scene);
     RenderResult result;
     tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
-    arena.execute([&] { result = renderValidated(*impl_, scene, frame, progress); });
+    arena.execute([&] { result = renderValidated(*impl_, scene, frame, progress, nullptr); });
+    return result;
+}
+
+RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress,
+                              GeometryCache& cache) const {
+    validate(scene);
+    RenderResult result;
+    tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        // The look-up (exact comparison, and preparation where the cache takes a mesh in) is geometry time.
+        const auto t0 = std::chrono::steady_clock::now();
+        const detail::StaticMeshes statics =
+            detail::cachedStaticMeshes(*cache.impl_, scene, frame, impl_->camera, impl_->options, impl_->idealSensor(),
+                                       impl_->grid, impl_->distorted ? &*impl_->distorted : nullptr);
+        const double lookup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        result = renderValidated(*impl_, scene, frame, progress, &statics);
+        result.report.geometry_seconds += lookup;
+    });
     return result;
 }
 
 // The render of one frame for a validated scene, inside the caller's task arena: Renderer::render
-// gives it one of its own, renderFrames runs many of these concurrently in one.
-RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int frame, const ProgressCallback& progress) {
+// gives it one of its own, renderFrames runs many of these concurrently in one, reusing `statics`
+// (the static meshes prepared once for this renderer).
+RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int frame, const ProgressCallback& progress,
+                             const detail::StaticMeshes* statics) {
     using clock = std::chrono::steady_clock;
     if (frame < 0 || frame >= scene.frameCount())
         throw InputError("frame " + std::to_string(frame) + " is out of range (the scene has " +
@@ -105,22 +152,17 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
     }
 
     const auto t0 = clock::now();
-    // Where a distorted camera's valid sensor points lie in ideal raster space: elements that reach
-    // the camera plane are clipped to it.
-    std::optional<detail::Box2> ideal_sensor;
-    if (im.distorted)
-        for (const detail::Box2& b : im.distorted->rows)
-            if (b.x0 <= b.x1 && b.y0 <= b.y1)
-                ideal_sensor = ideal_sensor ? detail::Box2{std::min(ideal_sensor->x0, b.x0), std::min(ideal_sensor->y0, b.y0),
-                                                           std::max(ideal_sensor->x1, b.x1), std::max(ideal_sensor->y1, b.y1)}
-                                            : b;
     const detail::PreparedScene prepared =
-        detail::prepareScene(scene, frame, im.camera, opt, report, ideal_sensor ? &*ideal_sensor : nullptr);
+        detail::prepareScene(scene, frame, im.camera, opt, report, im.idealSensor(), statics);
+    std::vector<const detail::TileBins*> reuse_bins(statics ? statics->meshes.size() : 0, nullptr);
+    for (std::size_t m = 0; m < reuse_bins.size(); ++m)
+        if (statics->meshes[m]) reuse_bins[m] = statics->meshes[m]->bins.get();
     const detail::TileBins bins =
-        detail::binElements(prepared, im.grid, im.distorted ? &*im.distorted : nullptr, report);
+        detail::binElements(prepared, im.grid, im.distorted ? &*im.distorted : nullptr, report, reuse_bins);
     std::int64_t prepared_count = 0;
-    for (const auto& m : prepared.meshes)
-        prepared_count += std::visit([](const auto& e) { return static_cast<std::int64_t>(e.size()); }, m.elements);
+    for (std::size_t m = 0; m < prepared.meshes.size(); ++m)
+        prepared_count += std::visit([](const auto& e) { return static_cast<std::int64_t>(e.size()); },
+                                     prepared.meshes[m].elements);
     report.rasterised = prepared_count - report.off_sensor;
     report.invalid_sensor_points = im.distorted ? im.distorted->invalid_samples : 0;
     const auto t1 = clock::now();
@@ -133,7 +175,7 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
                        .det_tolerance = opt.det_tolerance,
                        .max_iterations = opt.max_newton_iterations,
                        .focal = std::max(K.fx, K.fy)},
-        opt.domain_tolerance, opt.background, opt.truth, opt.simd};
+        opt.domain_tolerance, opt.background, opt.truth, opt.simd, opt.depth_test};
 
     const int tiles = im.grid.tileCount();
     std::vector<std::uint8_t> is_active(tiles, 0);
@@ -188,7 +230,29 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
     if (count == 0) return;
     tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     const int live = jobs_in_flight > 0 ? jobs_in_flight : 2 * arena.max_concurrency();
+    // The first exception of a render or of the sink. A filter that throws cancels the
+    // pipeline, which then leaks the images in flight between stages (LeakSanitizer on
+    // JobSpaceMatchesSingleRenders); instead, no new job is issued, the ones in flight drain
+    // past the sink, and the exception is rethrown once the pipeline is done.
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    std::atomic<bool> failed{false};
+    auto fail = [&] {
+        const std::lock_guard lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        failed.store(true);
+    };
+    // Read-only once built, so the concurrent jobs share them without locks.
+    std::vector<detail::StaticMeshes> statics(reusesStaticGeometry(scene) ? renderers.size() : 0);
     arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, statics.size(), [&](std::size_t c) {
+            const Renderer::Impl& im = *renderers[c].impl_;
+            statics[c] = detail::prepareStaticMeshes(scene, im.camera, im.options, im.idealSensor());
+            for (std::size_t m = 0; m < statics[c].meshes.size(); ++m)
+                if (auto& s = statics[c].meshes[m])
+                    s->bins = std::make_shared<const detail::TileBins>(detail::binMesh(
+                        *s->prepared, static_cast<std::int32_t>(m), im.grid, im.distorted ? &*im.distorted : nullptr));
+        });
         int next = 0;
         // Three stages: issue frame-camera jobs in order; render them concurrently (each render's
         // tiles share the same workers); hand them to the sink serially and in order. The token
@@ -197,7 +261,7 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
             static_cast<std::size_t>(live),
             tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
                                         [&](tbb::flow_control& fc) {
-                                            if (next == count) {
+                                            if (next == count || failed.load()) {
                                                 fc.stop();
                                                 return 0;
                                             }
@@ -207,14 +271,29 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
                     tbb::filter_mode::parallel,
                     [&](int job) {
                         const int cams = static_cast<int>(renderers.size());
-                        return std::pair{job, renderValidated(*renderers[job % cams].impl_, scene, job / cams, {})};
+                        const int c = job % cams;
+                        std::pair<int, RenderResult> out{job, {}};
+                        if (failed.load()) return out;
+                        try {
+                            out.second = renderValidated(*renderers[c].impl_, scene, job / cams, {},
+                                                         statics.empty() ? nullptr : &statics[c]);
+                        } catch (...) {
+                            fail();
+                        }
+                        return out;
                     }) &
                 tbb::make_filter<std::pair<int, RenderResult>, void>(
                     tbb::filter_mode::serial_in_order, [&](std::pair<int, RenderResult> done) {
+                        if (failed.load()) return;
                         const int cams = static_cast<int>(renderers.size());
-                        sink(done.first / cams, done.first % cams, std::move(done.second));
+                        try {
+                            sink(done.first / cams, done.first % cams, std::move(done.second));
+                        } catch (...) {
+                            fail();
+                        }
                     }));
     });
+    if (failure) std::rethrow_exception(failure);
 }
 
 MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
@@ -225,9 +304,20 @@ MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cam
     const std::size_t live = jobs_in_flight > 0 ? static_cast<std::size_t>(jobs_in_flight) : 2 * m.threads;
     const std::size_t channels = static_cast<std::size_t>(scene.channels());
     // M_geom: the caller's arrays, then per live job the camera-space nodes, prepared elements
-    // (the largest record, quad9's, bounds them all) with gathered attributes, and the bins
-    // (about four tile overlaps per element).
-    std::size_t arrays = 0, per_job = 0;
+    // (the largest record, quad9's, bounds them all) with gathered attributes and, with a
+    // geometric tolerance, their Pathway::Linear vertices (at the finest subdivision), and the
+    // bins (about four tile overlaps per element). Not counted: Pathway::Cells sub-cells (one
+    // prepared record, ~1 KB, each), which only elements reaching the camera plane or whose
+    // projection folds get. Their worst case, 4^kFoldDepth = 64 cells for a fold and
+    // 4^kPlaneDepth = 16384 at the camera plane, would swamp the estimate for what real scenes
+    // emit: the halving stops at cells off the frustum, so at the camera plane only cells near
+    // the optical centre are split, and test_render's CrossingTheCameraPlane scenes emit 1-4
+    // cells per subdivided element (tri6, quad4/8/9, 1x1 to 8x8 elements, 1600 x 1000 sensor).
+    // A static mesh that renderFrames prepares and bins once per camera (reusesStaticGeometry)
+    // counts its prepared elements and its own bins once per camera instead of per job; its
+    // camera-space nodes (freed after preparation) and its share of every job's bins stay per job.
+    const bool reuse = reusesStaticGeometry(scene);
+    std::size_t arrays = 0, per_job = 0, per_camera = 0;
     for (const Mesh& mesh : scene.meshes) {
         arrays += mesh.points.size() * sizeof(double) + mesh.connectivity.size() * sizeof(std::int64_t);
         for (const auto& d : mesh.displacements) arrays += d.size() * sizeof(double);
@@ -243,12 +333,15 @@ MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cam
         if (const auto* tex = std::get_if<TextureShader>(&mesh.shader); tex && tex->texture)
             arrays += tex->texture->texels().size() * sizeof(double);
         const auto elements = static_cast<std::size_t>(mesh.elementCount());
-        per_job += static_cast<std::size_t>(mesh.nodeCount()) * 3 * sizeof(double) +
-                   elements * (sizeof(detail::PreparedElement<ElementType::Quad9>) +
-                               static_cast<std::size_t>(nodeCount(mesh.type)) * stride * sizeof(double) +
-                               4 * sizeof(detail::Overlap));
+        const std::size_t prepared = elements * (sizeof(detail::PreparedElement<ElementType::Quad9>) +
+                                                 static_cast<std::size_t>(nodeCount(mesh.type)) * stride * sizeof(double) +
+                                                 linearVertexBound(mesh.type, options) * sizeof(detail::LinearVertex));
+        // A shared static mesh also keeps its own bins per camera (and every job's bins hold a copy).
+        per_job += static_cast<std::size_t>(mesh.nodeCount()) * 3 * sizeof(double) + elements * 4 * sizeof(detail::Overlap);
+        (reuse && mesh.displacements.empty() ? per_camera : per_job) +=
+            prepared + (reuse && mesh.displacements.empty() ? elements * 4 * sizeof(detail::Overlap) : 0);
     }
-    m.geometry = arrays + live * per_job;
+    m.geometry = arrays + live * per_job + cameras.size() * per_camera;
     // M_frames: one image is its values plus, with truth arrays, depth, ids and parent coordinates.
     std::size_t image_bytes = 0;
     int tile_pixels = options.tile_size > 0 ? options.tile_size : automaticTileSize(std::max(1, options.subsampling));

@@ -43,6 +43,10 @@ struct Prepared
 struct vtkDICRasterFilter::Internals
 {
   std::vector<vtkSmartPointer<vtkDICCamera>> Cameras;
+  // Per camera: the geometry of meshes that stay the same from one time step to the next (a
+  // fixture beside the deforming specimen) is prepared once and reused (Core's GeometryCache
+  // recognises them by content; the scene is converted anew every RequestData).
+  std::vector<dicraster::GeometryCache> Geometry;
 
   // Converts the cameras, settings, mesh and texture. Returns false after reporting the error
   // with vtkErrorMacro; Core's InputError (from the texture) propagates to the caller.
@@ -428,6 +432,7 @@ int vtkDICRasterFilter::RequestData(
                                     << cameraCount << " (0 ... " << cameraCount - 1 << ").");
       return 0;
     }
+    this->Internal->Geometry.resize(static_cast<std::size_t>(cameraCount));
     for (int c = 0; c < cameraCount; ++c)
     {
       if (this->ActiveCamera >= 0 && c != this->ActiveCamera)
@@ -446,7 +451,8 @@ int vtkDICRasterFilter::RequestData(
       };
       const auto& camera = prepared.Cameras[static_cast<std::size_t>(c)];
       const dicraster::Renderer renderer(camera, prepared.Options);
-      dicraster::RenderResult result = renderer.render(scene.Scene, 0, progress);
+      dicraster::RenderResult result = renderer.render(
+        scene.Scene, 0, progress, this->Internal->Geometry[static_cast<std::size_t>(c)]);
       if (sensor)
       {
         dicraster_vtk::ApplySensorModel(*sensor, frame, c, result.image);

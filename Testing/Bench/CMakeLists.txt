@@ -3,7 +3,7 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 add_executable(dicraster-bench dicraster_bench.cpp bench_raster.cpp bench_geometry.cpp bench_ablation.cpp
                bench_dic.cpp bench_roofline.cpp bench_riley.cpp bench_report.cpp
-               bench_accuracy.cpp)
+               bench_accuracy.cpp bench_static.cpp)
 target_link_libraries(dicraster-bench PRIVATE DICRaster::Core opencv_core opencv_imgcodecs)
 target_include_directories(dicraster-bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Rows are built with designated initializers that leave the rest defaulted on purpose.

@@ -34,6 +34,7 @@ inline double seconds(std::chrono::steady_clock::time_point since) {
 struct Options {
     int runs = 11;
     bool simd = true;
+    bool depth_ablation = false;  // Benchmark 1 also times DepthTest::Always, interleaved
     int threads = 1;
     std::string element;  // empty: all element types
     bool wants(ElementType t) const { return element.empty() || element == elementName(t); }

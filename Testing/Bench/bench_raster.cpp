@@ -79,6 +79,11 @@ int benchmarkRaster(const Options& o) {
     const int W = kSensorWidth, H = kSensorHeight;
     const Camera cam = paperCamera();
     const Renderer renderer(cam, benchOptions(o));
+    RenderOptions always_options = benchOptions(o);
+    always_options.depth_test = DepthTest::Always;
+    // --depth-ablation: every run also renders with the depth test in every tile, in alternating
+    // order, so that both see the same load; the images must agree bit for bit.
+    const Renderer always(cam, always_options);
     const auto tex = speckle(1024, 1);
     const double D = 1.0;
 
@@ -93,13 +98,20 @@ int benchmarkRaster(const Options& o) {
             if (midside != 0.5 && !quadratic) continue;
             for (int shader = 0; shader < 3; ++shader) {
                 const Scene scene{{fullSensorMesh(type, cam, D, tex, shader, midside)}};
-                std::vector<double> total, raster;
+                std::vector<double> total, raster, raster_always;
                 RenderResult last;
+                bool ablation_differs = false;
                 for (int r = 0; r < o.runs; ++r) {
+                    RenderResult tested;
+                    if (o.depth_ablation && r % 2 == 0) tested = always.render(scene);
                     const auto t0 = std::chrono::steady_clock::now();
                     last = renderer.render(scene);
                     total.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
                     raster.push_back(last.report.raster_seconds);
+                    if (o.depth_ablation && r % 2 == 1) tested = always.render(scene);
+                    if (!o.depth_ablation) continue;
+                    raster_always.push_back(tested.report.raster_seconds);
+                    ablation_differs = ablation_differs || tested.image.values != last.image.values;
                 }
                 // Error against the analytic image: the nodal field is 100 + 3 x + 2 y of the point
                 // the pixel centre's ray hits on z = D; textures are compared on coverage only.
@@ -125,12 +137,32 @@ int benchmarkRaster(const Options& o) {
                         .error_name = shader == 0 ? "max |I - analytic|" : "uncovered pixel (1 = yes)", .error = err};
                 row.extra = {{"end_to_end_median_s", t.median}, {"end_to_end_mad_s", t.mad},
                              {"end_to_end_mpx_per_s", mpx / t.median}, {"threads", o.threads}};
+                Stats ratio;
+                double fastest_ratio = 0.0;
+                if (o.depth_ablation) {
+                    std::vector<double> ratios(raster.size());
+                    for (std::size_t k = 0; k < raster.size(); ++k) ratios[k] = raster[k] / raster_always[k];
+                    ratio = medianMad(ratios);
+                    row.extra.push_back({"depth_always_raster_median_s", medianMad(raster_always).median});
+                    row.extra.push_back({"raster_over_depth_always_median", ratio.median});
+                    row.extra.push_back({"raster_over_depth_always_mad", ratio.mad});
+                    row.extra.push_back({"depth_always_differs", ablation_differs ? 1.0 : 0.0});
+                    // The fastest runs are the ones nothing preempted: their ratio is the steadiest on a loaded machine.
+                    fastest_ratio = *std::min_element(raster.begin(), raster.end()) /
+                                    *std::min_element(raster_always.begin(), raster_always.end());
+                    row.extra.push_back({"fastest_over_depth_always_fastest", fastest_ratio});
+                }
                 record(std::move(row));
                 if (o.compare_riley)
                     exportForRiley(o, "B1_" + std::string(elementName(type)) + (midside != 0.5 ? "p45" : "") + "_" + shaderKey(shader), "1", scene.meshes[0], cam, last.image, t, r);
                 std::printf("%-6s %-22s %8.2f +- %5.2f %8.2f +- %5.2f %10.2f +- %5.2f %12.2e\n",
                             elem.c_str(), shaderName(shader), t.median * 1e3, t.mad * 1e3,
                             r.median * 1e3, r.mad * 1e3, mpx / r.median, mpx * r.mad / (r.median * r.median), err);
+                if (o.depth_ablation)
+                    std::printf("       depth test in every tile: raster %8.2f ms; automatic / always %.3f +- %.3f, "
+                                "fastest runs %.3f%s\n",
+                                medianMad(raster_always).median * 1e3, ratio.median, ratio.mad,
+                                fastest_ratio, ablation_differs ? "; IMAGES DIFFER" : "");
             }
         }
     }

@@ -7,6 +7,8 @@
 //   --benchmark roofline  FMA peak and bandwidth of this core, per-kernel flops/bytes against them
 //   --benchmark accuracy  speed against error per element type and pathway (bench_accuracy.cpp);
 //                         not in the default set
+//   --benchmark static    a static ~1e5-element fixture prepared once per camera against every
+//                         frame (bench_static.cpp); not in the default set
 //   --compare-riley       Benchmarks 1 and 3 also rendered by riley-raster in the same run
 //   --json FILE           every row, with the machine, as JSON
 #include "bench_common.hpp"
@@ -24,12 +26,14 @@ int benchmarkAblation(const Options& o);
 int benchmarkDic(const Options& o);
 int benchmarkRoofline(const Options& o);
 int benchmarkAccuracy(const Options& o);
+int benchmarkStatic(const Options& o);
 }  // namespace dicraster::bench
 
 namespace {
 
 const char* kUsage =
-    "usage: %s [--benchmark 1|2|3|4|roofline|accuracy]... [--runs N] [--threads N] [--scalar]\n"
+    "usage: %s [--benchmark 1|2|3|4|roofline|accuracy|static]... [--runs N] [--threads N] [--scalar]\n"
+    "          [--depth-ablation]\n"
     "          [--element tri3|tri6|quad4|quad8|quad9] [--json FILE] [--out DIR]\n"
     "          [--frames N] [--dic-runs N] [--threads-list 1,2,4] [--format bmp|png] [--keep-images]\n"
     "          [--compare-riley] [--riley-venv DIR] [--riley-script FILE] [--riley-runs N]\n"
@@ -63,6 +67,7 @@ int main(int argc, char** argv) {
         if (!std::strcmp(a, "--runs") && (v = next())) o.runs = std::max(1, std::atoi(v));
         else if (!std::strcmp(a, "--threads") && (v = next())) o.threads = std::max(0, std::atoi(v));
         else if (!std::strcmp(a, "--scalar")) o.simd = false;
+        else if (!std::strcmp(a, "--depth-ablation")) o.depth_ablation = true;
         else if (!std::strcmp(a, "--element") && (v = next())) o.element = v;
         else if (!std::strcmp(a, "--benchmark") && (v = next())) which.insert(v);
         else if (!std::strcmp(a, "--json") && (v = next())) json = v;
@@ -82,7 +87,7 @@ int main(int argc, char** argv) {
         }
     }
     for (const auto& w : which)
-        if (w != "1" && w != "2" && w != "3" && w != "4" && w != "roofline" && w != "accuracy") {
+        if (w != "1" && w != "2" && w != "3" && w != "4" && w != "roofline" && w != "accuracy" && w != "static") {
             std::fprintf(stderr, kUsage, argv[0]);
             return 2;
         }
@@ -98,7 +103,9 @@ int main(int argc, char** argv) {
         if (which.count("4")) rc |= benchmarkDic(o);
         if (which.count("roofline")) rc |= benchmarkRoofline(o);
         if (which.count("accuracy")) rc |= benchmarkAccuracy(o);  // uses riley's images itself
-        if (o.compare_riley && which != std::set<std::string>{"accuracy"}) rc |= runRileyComparison(o);
+        if (which.count("static")) rc |= benchmarkStatic(o);
+        if (o.compare_riley && which != std::set<std::string>{"accuracy"} && which != std::set<std::string>{"static"})
+            rc |= runRileyComparison(o);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "dicraster-bench: %s\n", e.what());
         rc = 1;

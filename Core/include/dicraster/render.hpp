@@ -14,6 +14,18 @@
 #include <vector>
 
 namespace dicraster {
+namespace detail {
+struct StaticMeshes;
+}
+
+// Whether the raster loop keeps its sub-sample depth test where it provably decides nothing.
+enum class DepthTest : std::uint8_t {
+    // Skipped in a tile whose elements cannot write the same sample (raster.cpp): a bin of one
+    // element drawn whole (not in sub-triangles or sub-cells), or of a few such elements whose
+    // sample boxes are disjoint. The image is bit-identical to Always.
+    Automatic,
+    Always,  // every tile resets, compares and writes the depth buffer (ablation, tests)
+};
 
 struct RenderOptions {
     int subsampling = 1;            // S sub-samples per pixel axis (S^2 per pixel), >= 1
@@ -25,6 +37,7 @@ struct RenderOptions {
     bool adaptive_hull = true;      // false: padded bounding box, no early rejection (ablation)
     bool truth = false;             // fill Image::depth, mesh_id, element_id, parent
     bool simd = true;               // false: the scalar reference kernels (ablation, tests)
+    DepthTest depth_test = DepthTest::Automatic;
     // renderFrames refuses (InputError) a sequence whose estimated memory (estimateMemory,
     // streaming) exceeds this many bytes; 0 = no limit.
     std::size_t memory_budget = 0;
@@ -45,6 +58,8 @@ struct RenderOptions {
     // subdivision into triangles (the tri3 kernel; k from the bound, up to 8), the bilinear quad4 of
     // a quadratic quadrilateral's corners, else Newton. Bounds: Core/src/pathways.hpp. >= 0, finite.
     double max_geometric_error_px = 0.0;
+
+    bool operator==(const RenderOptions&) const = default;
 };
 
 // std::allocator, except that resize() leaves new doubles uninitialised: the raster loop writes
@@ -156,6 +171,34 @@ public:
     Cancelled() : std::runtime_error("render cancelled") {}
 };
 
+// Prepared geometry kept between Renderer::render calls, for a caller that renders one frame per
+// call and builds its Scene anew each time (the VTK filter: one time step per RequestData). Hold
+// one per camera. A mesh is reused from the last render through this cache when the camera and
+// options are the same and the mesh at that scene index is exactly the same as it is at the frame
+// rendered (type, points, displacement, connectivity, shader with its arrays, texture texels; the
+// name aside). A mesh is copied into the cache, with its prepared record (about what
+// estimateMemory counts per job for it), once it looks the same two renders in a row (a hash);
+// one that changes every render costs the hash and no memory. clear() frees what it holds.
+// Concurrent renders through one cache are safe but take turns for the look-up.
+class GeometryCache {
+public:
+    GeometryCache();
+    ~GeometryCache();
+    GeometryCache(GeometryCache&&) noexcept;
+    GeometryCache& operator=(GeometryCache&&) noexcept;
+
+    void clear();
+    // Static meshes reused and prepared by renders through this cache so far.
+    std::int64_t reused() const;
+    std::int64_t prepared() const;
+
+    struct Impl;
+
+private:
+    friend class Renderer;
+    std::unique_ptr<Impl> impl_;
+};
+
 // A renderer for one camera. It caches what depends only on the camera and options (the inverse
 // distortion of every sensor point's tile bounds), so rendering a sequence reuses it.
 class Renderer {
@@ -168,6 +211,9 @@ public:
     // Renders `frame` (0-based; a static mesh ignores it). Throws InputError for a bad scene or
     // frame index, Cancelled if `progress` returns false.
     RenderResult render(const Scene& scene, int frame = 0, const ProgressCallback& progress = {}) const;
+    // The same, reusing the static meshes that `cache` holds (GeometryCache); the result is
+    // bit-identical to the render without it.
+    RenderResult render(const Scene& scene, int frame, const ProgressCallback& progress, GeometryCache& cache) const;
 
     const Camera& camera() const;
     const RenderOptions& options() const;
@@ -176,7 +222,8 @@ public:
 
 private:
     friend void renderFrames(const Scene&, const std::vector<Camera>&, const RenderOptions&, const FrameSink&, int);
-    friend RenderResult renderValidated(const Impl&, const Scene&, int, const ProgressCallback&);
+    friend RenderResult renderValidated(const Impl&, const Scene&, int, const ProgressCallback&,
+                                        const detail::StaticMeshes*);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -176,11 +176,7 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     again.clear();
     if (folded) again.reserve(kFoldBatch);
     auto write = [&](std::size_t t, double xi, double eta, double depth) {
-        if (!(depth < s.depth[t])) return;
-        s.depth[t] = depth;
-        s.winner[t] = k;
-        s.xi[t] = xi;
-        s.eta[t] = eta;
+        if (s.nearer(t, depth)) s.show(t, depth, k, xi, eta);
     };
     // The nearest admissible root over the first one and the seeds', in seed order.
     auto resolveAgain = [&] {

@@ -49,8 +49,9 @@ inline void coverParallelogram(const PreparedElement<T>& el, const Overlap& o, s
         for (int j = o.y0; j < o.y1; ++j) {
             const std::size_t t = s.index(o.x0, j);
             coverParallelogramRow(e, s.samples.qx.data() + t, s.samples.qy.data() + t,
-                                  static_cast<std::size_t>(o.x1 - o.x0), k, s.depth.data() + t, s.xi.data() + t,
-                                  s.eta.data() + t, s.winner.data() + t);
+                                  static_cast<std::size_t>(o.x1 - o.x0), k, s.depth_test ? s.depth.data() + t : nullptr,
+                                  s.keep_depth ? s.depth.data() + t : nullptr, s.xi.data() + t, s.eta.data() + t,
+                                  s.winner.data() + t);
         }
         return;
     }
@@ -66,11 +67,7 @@ inline void coverParallelogram(const PreparedElement<T>& el, const Overlap& o, s
             // |xi| <= 1 + tolerance as |xi / W| <= (1 + tolerance) / W: no divide for the test.
             if (!(h > 0.0) || !(std::fabs(f) <= limit) || !(std::fabs(g) <= limit)) continue;
             const double z = 1.0 / h;
-            if (!(z < s.depth[t])) continue;
-            s.depth[t] = z;
-            s.winner[t] = k;
-            s.xi[t] = f * z;
-            s.eta[t] = g * z;
+            if (s.nearer(t, z)) s.show(t, z, k, f * z, g * z);
         }
     }
 }

@@ -169,11 +169,8 @@ void coverHomogeneous(const PreparedElement<T>& el, const Overlap& o, std::int32
             const double l0 = e0 * inv, l1 = e1 * inv, l2 = e2 * inv;
             if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) continue;
             const double z = volume * inv;
-            if (!(z > 0.0) || !(z < s.depth[t])) continue;
-            s.depth[t] = z;
-            s.winner[t] = k;
-            s.xi[t] = l1;
-            s.eta[t] = l2;
+            if (!(z > 0.0) || !s.nearer(t, z)) continue;
+            s.show(t, z, k, l1, l2);
         }
 }
 

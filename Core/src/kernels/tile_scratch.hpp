@@ -5,6 +5,7 @@
 #include "../simd/newton_batch.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace dicraster::detail {
@@ -26,8 +27,24 @@ struct TileScratch {
     std::vector<double> shade_u, shade_v;
     std::vector<std::size_t> shade_sample;
     TileCounters counters;
+    // False where no two writes of the tile's elements can reach the same sample (rasterTile
+    // decides): the kernels then compare against the bound of a freshly reset buffer (+inf, which
+    // rejects the same NaN and infinite depths) instead of the buffer, which is neither reset nor
+    // read, and store depth only when `keep_depth` (the truth arrays read it).
+    bool depth_test = true;
+    bool keep_depth = true;
 
     std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * samples.nx + i; }
+    bool nearer(std::size_t t, double z) const {
+        return depth_test ? z < depth[t] : z < std::numeric_limits<double>::infinity();
+    }
+    // Sample t now shows overlap k at depth z and parent coordinate (x, e).
+    void show(std::size_t t, double z, std::int32_t k, double x, double e) {
+        if (keep_depth) depth[t] = z;
+        winner[t] = k;
+        xi[t] = x;
+        eta[t] = e;
+    }
 };
 
 }  // namespace dicraster::detail

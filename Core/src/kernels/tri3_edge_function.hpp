@@ -36,7 +36,8 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
         for (int j = o.y0; j < o.y1; ++j) {
             const std::size_t t = s.index(o.x0, j);
             coverTri3Row(row, s.samples.qx.data() + t, s.samples.qy.data() + t, static_cast<std::size_t>(o.x1 - o.x0), k,
-                         s.depth.data() + t, s.xi.data() + t, s.eta.data() + t, s.winner.data() + t);
+                         s.depth_test ? s.depth.data() + t : nullptr, s.keep_depth ? s.depth.data() + t : nullptr,
+                         s.xi.data() + t, s.eta.data() + t, s.winner.data() + t);
         }
         return;
     }
@@ -54,11 +55,8 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
             const double p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
             const double inv = p0 + p1 + p2;
             const double z = 1.0 / inv;
-            if (!(z < s.depth[t])) continue;
-            s.depth[t] = z;
-            s.winner[t] = k;
-            s.xi[t] = p1 * z;
-            s.eta[t] = p2 * z;
+            if (!s.nearer(t, z)) continue;
+            s.show(t, z, k, p1 * z, p2 * z);
         }
     }
 }

@@ -6,13 +6,14 @@
 #include <hwy/highway.h>
 
 #include "simd/parallelogram_cover.hpp"
+#include "simd/depth_test-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const double* qy_p, std::size_t n,
-                           std::int32_t k, double* depth_p, double* xi_p, double* eta_p, std::int32_t* winner_p) {
+                           std::int32_t k, const double* depth_in, double* depth_out, double* xi_p, double* eta_p, std::int32_t* winner_p) {
     const hn::ScalableTag<double> d;
     using V = hn::Vec<decltype(d)>;
     const std::size_t L = hn::Lanes(d);
@@ -20,7 +21,6 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
     const V fa = hn::Set(d, e.f[0]), fb = hn::Set(d, e.f[1]), fc = hn::Set(d, e.f[2]);
     const V ga = hn::Set(d, e.g[0]), gb = hn::Set(d, e.g[1]), gc = hn::Set(d, e.g[2]);
     const V bound = hn::Set(d, e.bound), zero = hn::Zero(d), one = hn::Set(d, 1.0);
-    const hn::Rebind<std::int32_t, decltype(d)> di;  // the winner indices, one per double lane
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
@@ -33,15 +33,7 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
         auto inside = hn::And(lanes, hn::And(hn::Gt(h, zero), hn::And(hn::Le(hn::Abs(f), limit), hn::Le(hn::Abs(g), limit))));
         if (hn::AllFalse(d, inside)) continue;
         const V z = one / h;
-        const auto win = hn::And(inside, hn::Lt(z, hn::MaskedLoad(inside, d, depth_p + i)));
-        if (hn::AllFalse(d, win)) continue;
-        hn::BlendedStore(z, win, d, depth_p + i);
-        hn::BlendedStore(f * z, win, d, xi_p + i);
-        hn::BlendedStore(g * z, win, d, eta_p + i);
-        // Winner indices are int32 beside double lanes: merge as doubles (exact for any int32), narrow.
-        const auto ilanes = hn::FirstN(di, n - i);
-        const V old = hn::PromoteTo(d, hn::MaskedLoad(ilanes, di, winner_p + i));
-        hn::BlendedStore(hn::DemoteTo(di, hn::IfThenElse(win, winner, old)), ilanes, di, winner_p + i);
+        keepNearest(d, inside, z, f * z, g * z, winner, i, n, depth_in, depth_out, xi_p, eta_p, winner_p);
     }
 }
 
@@ -54,8 +46,9 @@ namespace dicraster::detail {
 HWY_EXPORT(CoverParallelogramRow);
 
 void coverParallelogramRow(const ParallelogramRow& e, const double* qx, const double* qy, std::size_t n,
-                           std::int32_t k, double* depth, double* xi, double* eta, std::int32_t* winner) {
-    HWY_DYNAMIC_DISPATCH(CoverParallelogramRow)(e, qx, qy, n, k, depth, xi, eta, winner);
+                           std::int32_t k, const double* depth_in, double* depth_out, double* xi, double* eta,
+                           std::int32_t* winner) {
+    HWY_DYNAMIC_DISPATCH(CoverParallelogramRow)(e, qx, qy, n, k, depth_in, depth_out, xi, eta, winner);
 }
 
 }  // namespace dicraster::detail

@@ -15,9 +15,11 @@ struct ParallelogramRow {
     double bound;  // 1 + the parent-domain tolerance: inside when |f| <= bound h and |g| <= bound h
 };
 
-// For samples [0, n) of a row: qx, qy their ideal raster positions; depth, xi, eta, winner the
-// tile buffers at the same offsets.
+// For samples [0, n) of a row: qx, qy their ideal raster positions; depth_in (tested against),
+// depth_out (written), xi, eta, winner the tile buffers at the same offsets. A null depth_in
+// tests against +inf (TileScratch::depth_test false), a null depth_out stores no depth.
 void coverParallelogramRow(const ParallelogramRow& e, const double* qx, const double* qy, std::size_t n,
-                           std::int32_t k, double* depth, double* xi, double* eta, std::int32_t* winner);
+                           std::int32_t k, const double* depth_in, double* depth_out, double* xi, double* eta,
+                           std::int32_t* winner);
 
 }  // namespace dicraster::detail

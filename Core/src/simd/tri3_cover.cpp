@@ -6,13 +6,14 @@
 #include <hwy/highway.h>
 
 #include "simd/tri3_cover.hpp"
+#include "simd/depth_test-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std::size_t n, std::int32_t k,
-                  double* depth_p, double* xi_p, double* eta_p, std::int32_t* winner_p) {
+                  const double* depth_in, double* depth_out, double* xi_p, double* eta_p, std::int32_t* winner_p) {
     const hn::ScalableTag<double> d;
     using V = hn::Vec<decltype(d)>;
     const std::size_t L = hn::Lanes(d);
@@ -20,7 +21,6 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
     for (int i = 0; i < 3; ++i) a[i] = hn::Set(d, e.a[i]), b[i] = hn::Set(d, e.b[i]), c[i] = hn::Set(d, e.c[i]);
     const V iw0 = hn::Set(d, e.inv_w[0]), iw1 = hn::Set(d, e.inv_w[1]), iw2 = hn::Set(d, e.inv_w[2]);
     const V tol = hn::Set(d, -e.tolerance), one = hn::Set(d, 1.0);
-    const hn::Rebind<std::int32_t, decltype(d)> di;  // the winner indices, one per double lane
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
@@ -33,15 +33,7 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
         if (hn::AllFalse(d, inside)) continue;
         const V p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
         const V z = one / (p0 + p1 + p2);
-        const auto win = hn::And(inside, hn::Lt(z, hn::MaskedLoad(inside, d, depth_p + i)));
-        if (hn::AllFalse(d, win)) continue;
-        hn::BlendedStore(z, win, d, depth_p + i);
-        hn::BlendedStore(p1 * z, win, d, xi_p + i);
-        hn::BlendedStore(p2 * z, win, d, eta_p + i);
-        // Winner indices are int32 beside double lanes: merge as doubles (exact for any int32), narrow.
-        const auto ilanes = hn::FirstN(di, n - i);
-        const V old = hn::PromoteTo(d, hn::MaskedLoad(ilanes, di, winner_p + i));
-        hn::BlendedStore(hn::DemoteTo(di, hn::IfThenElse(win, winner, old)), ilanes, di, winner_p + i);
+        keepNearest(d, inside, z, p1 * z, p2 * z, winner, i, n, depth_in, depth_out, xi_p, eta_p, winner_p);
     }
 }
 
@@ -53,9 +45,9 @@ namespace dicraster::detail {
 
 HWY_EXPORT(CoverTri3Row);
 
-void coverTri3Row(const Tri3Row& e, const double* qx, const double* qy, std::size_t n, std::int32_t k, double* depth,
-                  double* xi, double* eta, std::int32_t* winner) {
-    HWY_DYNAMIC_DISPATCH(CoverTri3Row)(e, qx, qy, n, k, depth, xi, eta, winner);
+void coverTri3Row(const Tri3Row& e, const double* qx, const double* qy, std::size_t n, std::int32_t k,
+                  const double* depth_in, double* depth_out, double* xi, double* eta, std::int32_t* winner) {
+    HWY_DYNAMIC_DISPATCH(CoverTri3Row)(e, qx, qy, n, k, depth_in, depth_out, xi, eta, winner);
 }
 
 }  // namespace dicraster::detail

@@ -14,9 +14,10 @@ struct Tri3Row {
     double tolerance;         // kBarycentricTolerance
 };
 
-// For samples [0, n) of a row: qx, qy their ideal raster positions; depth, xi, eta, winner the
-// tile buffers at the same offsets.
-void coverTri3Row(const Tri3Row& e, const double* qx, const double* qy, std::size_t n, std::int32_t k, double* depth,
-                  double* xi, double* eta, std::int32_t* winner);
+// For samples [0, n) of a row: qx, qy their ideal raster positions; depth_in (tested against),
+// depth_out (written), xi, eta, winner the tile buffers at the same offsets. A null depth_in
+// tests against +inf (TileScratch::depth_test false), a null depth_out stores no depth.
+void coverTri3Row(const Tri3Row& e, const double* qx, const double* qy, std::size_t n, std::int32_t k,
+                  const double* depth_in, double* depth_out, double* xi, double* eta, std::int32_t* winner);
 
 }  // namespace dicraster::detail
