@@ -38,6 +38,18 @@ struct TileScratch {
     bool nearer(std::size_t t, double z) const {
         return depth_test ? z < depth[t] : z < std::numeric_limits<double>::infinity();
     }
+    // The SIMD cover kernels' row loop over the half-open sample box [x0, x1) x [y0, y1):
+    // row(qx, qy, n, depth_in, depth_out, xi, eta, winner) with the row's buffers, the depth ones
+    // as nearer() and show() use them (depth_in null: no depth test; depth_out null: not kept).
+    template <class Row>
+    void forEachRow(int x0, int y0, int x1, int y1, Row&& row) {
+        for (int j = y0; j < y1; ++j) {
+            const std::size_t t = index(x0, j);
+            row(samples.qx.data() + t, samples.qy.data() + t, static_cast<std::size_t>(x1 - x0),
+                depth_test ? depth.data() + t : nullptr, keep_depth ? depth.data() + t : nullptr, xi.data() + t,
+                eta.data() + t, winner.data() + t);
+        }
+    }
     // Sample t now shows overlap k at depth z and parent coordinate (x, e).
     void show(std::size_t t, double z, std::int32_t k, double x, double e) {
         if (keep_depth) depth[t] = z;

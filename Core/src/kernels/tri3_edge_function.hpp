@@ -33,12 +33,10 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
     if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
         const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
                           kBarycentricTolerance};
-        for (int j = o.y0; j < o.y1; ++j) {
-            const std::size_t t = s.index(o.x0, j);
-            coverTri3Row(row, s.samples.qx.data() + t, s.samples.qy.data() + t, static_cast<std::size_t>(o.x1 - o.x0), k,
-                         s.depth_test ? s.depth.data() + t : nullptr, s.keep_depth ? s.depth.data() + t : nullptr,
-                         s.xi.data() + t, s.eta.data() + t, s.winner.data() + t);
-        }
+        s.forEachRow(o.x0, o.y0, o.x1, o.y1, [&](const double* qx, const double* qy, std::size_t n, const double* din,
+                                                 double* dout, double* xi, double* eta, std::int32_t* winner) {
+            coverTri3Row(row, qx, qy, n, k, din, dout, xi, eta, winner);
+        });
         return;
     }
     for (int j = o.y0; j < o.y1; ++j) {
