@@ -30,9 +30,8 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 test: build
-	@# --repeat until-pass:2: the ParaView tests start Xvfb through `xvfb-run -a`, whose choice of a
-	@# free display can race with another X server starting on a loaded machine; a genuine failure
-	@# fails both tries.
+	@# --repeat until-pass:2: a safety net for the ParaView tests' X servers (cmake/with-xvfb.sh);
+	@# a genuine failure fails both tries.
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS) --repeat until-pass:2
 
 demo: build

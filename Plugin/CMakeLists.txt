@@ -33,22 +33,21 @@ if (DICRASTER_BUILD_TESTING)
   set(plugin_so "${DICRASTER_PLUGIN_DIR}/DICRaster.so")
   find_program(DICRASTER_PARAVIEW NAMES paraview HINTS "${ParaView_PREFIX_PATH}/bin" /usr/bin
     DOC "ParaView's GUI client (GUI test)")
-  # ParaView's render windows are X windows, also offscreen: tests that render run under Xvfb.
-  # xvfb-run -a picks a free display but races with a concurrent xvfb-run, hence the lock; and
-  # each test starts its search at its own display number (-n), so that a test does not take the
-  # number the previous one's server is still releasing.
-  find_program(DICRASTER_XVFB_RUN NAMES xvfb-run DOC "xvfb-run (tests that render)")
-  if (DICRASTER_XVFB_RUN)
-    set(xvfb ${DICRASTER_XVFB_RUN} -a -s "-screen 0 1280x1024x24")
+  # ParaView's render windows are X windows, also offscreen: tests that render run under Xvfb,
+  # each on a server of its own that picks its display itself and does not reset between clients
+  # (cmake/with-xvfb.sh: Xvfb -displayfd -noreset).
+  find_program(DICRASTER_XVFB NAMES Xvfb DOC "Xvfb (tests that render)")
+  if (DICRASTER_XVFB)
+    set(xvfb ${PROJECT_SOURCE_DIR}/cmake/with-xvfb.sh)
   else ()
-    message(WARNING "xvfb-run not found: the ParaView state and GUI tests are not added and the "
+    message(WARNING "Xvfb not found: the ParaView state and GUI tests are not added and the "
                     "plugin test skips its render-view check")
     set(xvfb)
   endif ()
 
   # 1. pvpython: proxies, defaults, groups, enumerations, array lists, rigs and images.
   add_test(NAME dicraster-plugin-pvpython
-    COMMAND ${with_env} ${xvfb} -n 120 ${DICRASTER_PVPYTHON} --force-offscreen-rendering
+    COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} --force-offscreen-rendering
             ${testing_dir}/test_plugin.py "${plugin_so}")
   # 2. pvbatch runs the example script; its PNG and YAML files are checked from /usr/bin/python3.
   add_test(NAME dicraster-pvbatch-render-stereo
@@ -58,11 +57,11 @@ if (DICRASTER_BUILD_TESTING)
     TIMEOUT 300 LABELS "vtk;plugin"
     # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  if (DICRASTER_XVFB_RUN)
+  if (DICRASTER_XVFB)
     set_tests_properties(dicraster-plugin-pvpython PROPERTIES RESOURCE_LOCK xvfb)
     # 3. The example state file loads on the bundled data and shows both cameras' images.
     add_test(NAME dicraster-paraview-state
-      COMMAND ${with_env} ${xvfb} -n 140 ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py
+      COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py
               "${plugin_so}" ${examples_dir}/dic_stereo.pvsm ${examples_dir}/data
               ${CMAKE_CURRENT_BINARY_DIR}/state-test)
     set_tests_properties(dicraster-paraview-state PROPERTIES
@@ -72,7 +71,7 @@ if (DICRASTER_BUILD_TESTING)
     #    dialog ever blocks the client.
     if (DICRASTER_PARAVIEW)
       add_test(NAME dicraster-paraview-gui
-        COMMAND ${with_env} ${xvfb} -n 160 ${DICRASTER_PARAVIEW} --dr
+        COMMAND ${with_env} ${xvfb} ${DICRASTER_PARAVIEW} --dr
                 --script=${testing_dir}/gui_screenshot.py)
       set_tests_properties(dicraster-paraview-gui PROPERTIES
         TIMEOUT 180 LABELS "vtk;plugin;gui" RESOURCE_LOCK xvfb
