@@ -144,19 +144,13 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
         bern::Poly3 x;
         if constexpr (Traits<T>::kQuadratic && !Traits<T>::kTriangle) {
             if (linear) {
-                ClipNodes<ElementType::Quad4> corners;
-                for (int i = 0; i < 4; ++i)
-                    corners.X[i] = el.clip.X[i], corners.Y[i] = el.clip.Y[i], corners.W[i] = el.clip.W[i];
-                x = geometryPoly<ElementType::Quad4>(corners);
+                x = geometryPoly<ElementType::Quad4>(cornerNodes<ElementType::Quad4>(el.clip));
             } else {
                 x = geometryPoly<T>(el.clip);
             }
         } else if constexpr (Traits<T>::kTriangle) {
             if (linear) {
-                ClipNodes<ElementType::Tri3> corners;
-                for (int i = 0; i < 3; ++i)
-                    corners.X[i] = el.clip.X[i], corners.Y[i] = el.clip.Y[i], corners.W[i] = el.clip.W[i];
-                x = geometryPoly<ElementType::Tri3>(corners);
+                x = geometryPoly<ElementType::Tri3>(cornerNodes<ElementType::Tri3>(el.clip));
             } else {
                 x = geometryPoly<T>(el.clip);
             }
@@ -173,14 +167,8 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
         if (options.cull_back_faces) {
             bool any_front = false;
             for (int k = 0; k < n && !any_front; ++k) {
-                double dxi[n], deta[n];
-                Traits<T>::shapeDerivatives(parent[k][0], parent[k][1], dxi, deta);
-                Vec3 a = Vec3::Zero(), b = Vec3::Zero();
-                for (int i = 0; i < n; ++i) {
-                    const Vec3 c(el.clip.X[i], el.clip.Y[i], el.clip.W[i]);
-                    a += dxi[i] * c;
-                    b += deta[i] * c;
-                }
+                Vec3 a, b;
+                surfaceTangents(el.clip, parent[k][0], parent[k][1], a, b);
                 any_front = a.cross(b).dot(Vec3(el.clip.X[k], el.clip.Y[k], el.clip.W[k])) < 0.0;
             }
             if (!any_front) {
@@ -192,13 +180,8 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
         // Admissibility: det J = n_c . (x_xi x x_eta) >= 0 over the parent domain.
         bern::Poly3 normal;
         if (T != ElementType::Tri3 && !(linear && Traits<T>::kTriangle)) {
-            double dxi[n], deta[n];
-            Traits<T>::shapeDerivatives(Traits<T>::kCentroid[0], Traits<T>::kCentroid[1], dxi, deta);
-            Vec3 a = Vec3::Zero(), b = Vec3::Zero();
-            for (int i = 0; i < n; ++i) {
-                const Vec3 c(el.clip.X[i], el.clip.Y[i], el.clip.W[i]);
-                a += dxi[i] * c, b += deta[i] * c;
-            }
+            Vec3 a, b;
+            surfaceTangents(el.clip, Traits<T>::kCentroid[0], Traits<T>::kCentroid[1], a, b);
             const Vec3 nc = a.cross(b);
             normal = normalPoly(x);
             const double len = nc.norm();

@@ -92,6 +92,41 @@ struct PreparedCell {
     bool cull = false;    // back faces culled: a folded cell shows its front-facing root
 };
 
+// The corners of a quadratic element as the linear element they span (quad8/quad9 -> quad4,
+// tri6 -> tri3): corner nodes come first in VTK order.
+template <ElementType L, ElementType T>
+ClipNodes<L> cornerNodes(const ClipNodes<T>& c) {
+    static_assert(ElementTraits<L>::kNodes <= ElementTraits<T>::kNodes);
+    ClipNodes<L> out;
+    for (int i = 0; i < ElementTraits<L>::kNodes; ++i) out.X[i] = c.X[i], out.Y[i] = c.Y[i], out.W[i] = c.W[i];
+    return out;
+}
+
+// Tangents x_xi and x_eta of the camera-space surface (eq. 19 differentiated) at a parent point.
+template <ElementType T>
+void surfaceTangents(const ClipNodes<T>& c, double xi, double eta, Vec3& a, Vec3& b) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    double dxi[n], deta[n];
+    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
+    a = Vec3::Zero(), b = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+        const Vec3 v(c.X[i], c.Y[i], c.W[i]);
+        a += dxi[i] * v, b += deta[i] * v;
+    }
+}
+
+// The surface point x (eq. 19) as well as its tangents.
+template <ElementType T>
+Vec3 surfacePointAndTangents(const ClipNodes<T>& c, double xi, double eta, Vec3& a, Vec3& b) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    double N[n];
+    ElementTraits<T>::shape(xi, eta, N);
+    surfaceTangents(c, xi, eta, a, b);
+    Vec3 p = Vec3::Zero();
+    for (int i = 0; i < n; ++i) p += N[i] * Vec3(c.X[i], c.Y[i], c.W[i]);
+    return p;
+}
+
 // Vertex of a Pathway::Linear subdivision: a surface point's ideal raster position and 1 / W
 // (its parent coordinate follows from its place in the k-fold grid).
 struct LinearVertex {

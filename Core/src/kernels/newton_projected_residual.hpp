@@ -96,15 +96,8 @@ HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
 // x . (x_xi x x_eta) at a parent point: < 0 where the surface faces the camera.
 template <ElementType G>
 double facing(const ClipNodes<G>& c, double xi, double eta) {
-    constexpr int n = ElementTraits<G>::kNodes;
-    double N[n], dxi[n], deta[n];
-    ElementTraits<G>::shape(xi, eta, N);
-    ElementTraits<G>::shapeDerivatives(xi, eta, dxi, deta);
-    Vec3 p = Vec3::Zero(), a = Vec3::Zero(), b = Vec3::Zero();
-    for (int i = 0; i < n; ++i) {
-        const Vec3 v(c.X[i], c.Y[i], c.W[i]);
-        p += N[i] * v, a += dxi[i] * v, b += deta[i] * v;
-    }
+    Vec3 a, b;
+    const Vec3 p = surfacePointAndTangents(c, xi, eta, a, b);
     return p.dot(a.cross(b));
 }
 
@@ -239,10 +232,8 @@ void coverNewton(const PreparedElement<T>& el, const Overlap& ov, std::int32_t k
     const SampleBox o{ov.x0, ov.y0, ov.x1, ov.y1};
     if constexpr (T == ElementType::Quad8 || T == ElementType::Quad9) {
         if (el.path == Pathway::Quad4) {
-            ClipNodes<ElementType::Quad4> corners;
-            for (int i = 0; i < 4; ++i)
-                corners.X[i] = el.clip.X[i], corners.Y[i] = el.clip.Y[i], corners.W[i] = el.clip.W[i];
-            coverNewtonWith<T, ElementType::Quad4>(el, corners, o, k, settings, domain_tolerance, simd, s);
+            coverNewtonWith<T, ElementType::Quad4>(el, cornerNodes<ElementType::Quad4>(el.clip), o, k, settings,
+                                                   domain_tolerance, simd, s);
             return;
         }
     }

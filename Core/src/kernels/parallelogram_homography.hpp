@@ -8,6 +8,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "tri3_edge_function.hpp"
 #include "../simd/parallelogram_cover.hpp"
 
 #include <cmath>
@@ -18,19 +19,17 @@ namespace dicraster::detail {
 // 1 and 3 of the parallelogram. False when their projected triangle is degenerate.
 inline bool parallelogramHomography(const double qx[4], const double qy[4], const double W[4], double domain_tolerance,
                                     ParallelogramRow& row) {
+    // The triangle of corners 0, 1, 3 and their parent coordinates.
     constexpr int corner[3] = {0, 1, 3};
     constexpr double xi[3] = {-1.0, 1.0, -1.0}, eta[3] = {-1.0, -1.0, 1.0};
+    const double x[3] = {qx[0], qx[1], qx[3]}, y[3] = {qy[0], qy[1], qy[3]};
+    double a[3], b[3], c[3];
+    if (!barycentricCoefficients(x, y, a, b, c)) return false;
     for (int r = 0; r < 3; ++r) row.h[r] = row.f[r] = row.g[r] = 0.0;
     for (int i = 0; i < 3; ++i) {
-        // lambda_i = E_jl(q) / E_jl(q_i), (i, j, l) cyclic over the triangle (coverTri3).
-        const int a = corner[i], b = corner[(i + 1) % 3], c = corner[(i + 2) % 3];
-        const double ea = qy[c] - qy[b], eb = -(qx[c] - qx[b]);
-        const double ec = -qx[b] * ea - qy[b] * eb;
-        const double at = ea * qx[a] + eb * qy[a] + ec;
-        if (!(std::fabs(at) > 0.0) || !std::isfinite(at)) return false;
-        const double lam[3] = {ea / at, eb / at, ec / at};
+        const double lam[3] = {a[i], b[i], c[i]};
         for (int r = 0; r < 3; ++r) {
-            const double p = lam[r] / W[a];
+            const double p = lam[r] / W[corner[i]];
             row.h[r] += p, row.f[r] += xi[i] * p, row.g[r] += eta[i] * p;
         }
     }

@@ -12,15 +12,8 @@ namespace dicraster::detail {
 
 template <ElementType T>
 Vec3 surfaceNormalTowardsCamera(const PreparedElement<T>& el, double xi, double eta) {
-    constexpr int n = ElementTraits<T>::kNodes;
-    double N[n], dxi[n], deta[n];
-    ElementTraits<T>::shape(xi, eta, N);
-    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
-    Vec3 p = Vec3::Zero(), a = Vec3::Zero(), b = Vec3::Zero();
-    for (int i = 0; i < n; ++i) {
-        const Vec3 c(el.clip.X[i], el.clip.Y[i], el.clip.W[i]);
-        p += N[i] * c, a += dxi[i] * c, b += deta[i] * c;
-    }
+    Vec3 a, b;
+    const Vec3 p = surfacePointAndTangents(el.clip, xi, eta, a, b);
     Vec3 normal = a.cross(b);
     const double len = normal.norm();
     if (!(len > 0.0)) return Vec3(0, 0, -1);

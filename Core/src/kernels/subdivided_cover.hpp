@@ -68,20 +68,12 @@ private:
 inline void coverLinearTriangle(const LinearVertex& A, const LinearVertex& B, const LinearVertex& C, double xa,
                                 double ya, double xb, double yb, double xc, double yc, const SampleRanges& ranges,
                                 std::int32_t k, TileScratch& s) {
-    const LinearVertex* v[3] = {&A, &B, &C};
     const SampleBox r = ranges.of(std::min({A.qx, B.qx, C.qx}), std::min({A.qy, B.qy, C.qy}),
                                   std::max({A.qx, B.qx, C.qx}), std::max({A.qy, B.qy, C.qy}));
     if (r.empty()) return;
+    const double x[3] = {A.qx, B.qx, C.qx}, y[3] = {A.qy, B.qy, C.qy};
     double a[3], b[3], c[3];
-    for (int i = 0; i < 3; ++i) {
-        const LinearVertex& J = *v[(i + 1) % 3];
-        const LinearVertex& L = *v[(i + 2) % 3];
-        const double ea = L.qy - J.qy, eb = -(L.qx - J.qx);
-        const double ec = -J.qx * ea - J.qy * eb;
-        const double at_i = ea * v[i]->qx + eb * v[i]->qy + ec;
-        if (!(std::fabs(at_i) > 0.0) || !std::isfinite(at_i)) return;  // zero projected area
-        a[i] = ea / at_i, b[i] = eb / at_i, c[i] = ec / at_i;
-    }
+    if (!barycentricCoefficients(x, y, a, b, c)) return;  // zero projected area
     for (int j = r.y0; j < r.y1; ++j)
         for (int i = r.x0; i < r.x1; ++i) {
             const std::size_t t = s.index(i, j);
@@ -93,11 +85,7 @@ inline void coverLinearTriangle(const LinearVertex& A, const LinearVertex& B, co
             if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) continue;
             const double p0 = l0 * A.inv_w, p1 = l1 * B.inv_w, p2 = l2 * C.inv_w;
             const double z = 1.0 / (p0 + p1 + p2);
-            if (!(z < s.depth[t])) continue;
-            s.depth[t] = z;
-            s.winner[t] = k;
-            s.xi[t] = (p0 * xa + p1 * xb + p2 * xc) * z;
-            s.eta[t] = (p0 * ya + p1 * yb + p2 * yc) * z;
+            if (s.nearer(t, z)) s.show(t, z, k, (p0 * xa + p1 * xb + p2 * xc) * z, (p0 * ya + p1 * yb + p2 * yc) * z);
         }
 }
 

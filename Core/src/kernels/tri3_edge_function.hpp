@@ -6,29 +6,40 @@
 #include "tile_scratch.hpp"
 #include "../simd/tri3_cover.hpp"
 
+#include <cmath>
+
 namespace dicraster::detail {
 
 // Barycentric lambda_i = E_jk(q) / E_jk(q_i) is affine in q; tolerance in lambda units keeps
 // shared edges watertight (the depth test then keeps the first element in scene order).
 constexpr double kBarycentricTolerance = 1e-12;
 
-// Also used for a tri6 whose midside nodes are its edge midpoints (PreparedElement::reduced): its
-// geometry is exactly the tri3 of its corners, whose barycentrics are its parent coordinates.
-template <ElementType T>
-inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd, TileScratch& s) {
-    static_assert(ElementTraits<T>::kTriangle);
-    const double* x = el.qx;
-    const double* y = el.qy;
-    // lambda_i(q) = a_i qx + b_i qy + c_i from E_jk, (i, j, k) cyclic.
-    double a[3], b[3], c[3];
+// Eq. 22-23 set up once per triangle: lambda_i(q) = a_i qx + b_i qy + c_i = E_jl(q) / E_jl(q_i),
+// (i, j, l) cyclic, from the vertices' raster positions (x_i, y_i). Every coefficient is written;
+// false when the projected triangle is degenerate (an E_jl(q_i) zero or not finite), where they
+// are not usable.
+inline bool barycentricCoefficients(const double x[3], const double y[3], double a[3], double b[3], double c[3]) {
+    bool usable = true;
     for (int i = 0; i < 3; ++i) {
         const int j = (i + 1) % 3, l = (i + 2) % 3;
         // E_jl(q) = (qx - xj)(yl - yj) - (qy - yj)(xl - xj)
         const double ea = y[l] - y[j], eb = -(x[l] - x[j]);
         const double ec = -x[j] * ea - y[j] * eb;
         const double at_i = ea * x[i] + eb * y[i] + ec;
+        usable = usable && std::fabs(at_i) > 0.0 && std::isfinite(at_i);
         a[i] = ea / at_i, b[i] = eb / at_i, c[i] = ec / at_i;
     }
+    return usable;
+}
+
+// Also used for a tri6 whose midside nodes are its edge midpoints (PreparedElement::reduced): its
+// geometry is exactly the tri3 of its corners, whose barycentrics are its parent coordinates.
+template <ElementType T>
+inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd, TileScratch& s) {
+    static_assert(ElementTraits<T>::kTriangle);
+    // A degenerate triangle's coefficients are not finite: it covers no sample.
+    double a[3], b[3], c[3];
+    barycentricCoefficients(el.qx, el.qy, a, b, c);
     const double iw0 = 1.0 / el.clip.W[0], iw1 = 1.0 / el.clip.W[1], iw2 = 1.0 / el.clip.W[2];
     if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
         const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
