@@ -381,19 +381,7 @@ TEST(DistortionInverse, FoldRadius) {
 }
 
 TEST(DistortionForward, AnalyticJacobianMatchesFiniteDifferences) {
-    const Distortion d = Distortion::brownConrady(-0.3, 0.1, 1e-3, -5e-4, -0.02);
-    const double h = 1e-6;
-    for (const Vec2& q : {Vec2(0.3, -0.2), Vec2(-0.6, 0.45), Vec2(0.05, 0.7)}) {
-        double J[4];
-        const Vec2 value = d.distort(q, J);
-        EXPECT_EQ(value, d.distort(q));
-        const Vec2 dx = (d.distort(q + Vec2(h, 0)) - d.distort(q - Vec2(h, 0))) / (2 * h);
-        const Vec2 dy = (d.distort(q + Vec2(0, h)) - d.distort(q - Vec2(0, h))) / (2 * h);
-        EXPECT_NEAR(J[0], dx.x(), 1e-8);
-        EXPECT_NEAR(J[1], dy.x(), 1e-8);
-        EXPECT_NEAR(J[2], dx.y(), 1e-8);
-        EXPECT_NEAR(J[3], dy.y(), 1e-8);
-    }
+    testing::expectJacobianMatchesFiniteDifferences(Distortion::brownConrady(-0.3, 0.1, 1e-3, -5e-4, -0.02));
 }
 
 // ------------------------------------------------------------------------------------------------

@@ -53,20 +53,9 @@ TEST(DistortionModels, JacobianMatchesFiniteDifferences) {
         {2.1, -8.5, 1e-3, -1e-3, 12.0, 2.4, -7.9, 11.5},
         {-0.28, 0.09, 1e-3, -1e-3, -0.01, 0.05, 0.01, 0.002, 0.02, -0.01, 0.015, 0.005},
         {-0.25, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0, 0.01, -0.005, 0.008, 0.002, 0.09, -0.07}};
-    const double h = 1e-6;
     for (const auto& c : lenses) {
-        const Distortion d(c);
-        for (const Vec2& q : {Vec2(0.3, -0.2), Vec2(-0.6, 0.45), Vec2(0.05, 0.7)}) {
-            double J[4];
-            const Vec2 value = d.distort(q, J);
-            EXPECT_EQ(value, d.distort(q));
-            const Vec2 dx = (d.distort(q + Vec2(h, 0)) - d.distort(q - Vec2(h, 0))) / (2 * h);
-            const Vec2 dy = (d.distort(q + Vec2(0, h)) - d.distort(q - Vec2(0, h))) / (2 * h);
-            EXPECT_NEAR(J[0], dx.x(), 1e-8);
-            EXPECT_NEAR(J[1], dy.x(), 1e-8);
-            EXPECT_NEAR(J[2], dx.y(), 1e-8);
-            EXPECT_NEAR(J[3], dy.y(), 1e-8);
-        }
+        SCOPED_TRACE(::testing::Message() << c.size() << " coefficients");
+        testing::expectJacobianMatchesFiniteDifferences(Distortion(c));
     }
 }
 

@@ -6,6 +6,10 @@
 
 #include <dicraster/camera.hpp>
 #include <dicraster/element.hpp>
+#include <dicraster/mesh.hpp>
+#include <dicraster/shader.hpp>
+
+#include <string>
 
 namespace verify {
 
@@ -32,6 +36,20 @@ inline dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicrast
         for (int j = 0; j < 3; ++j) pose.R(i, j) = p.R[3 * i + j];
     pose.t = dicraster::Vec3(p.t[0], p.t[1], p.t[2]);
     return dicraster::Camera(w, h, in, pose, std::move(d));
+}
+
+// The reference mesh as a Core mesh shaded with the constant `value`.
+inline dicraster::Mesh coreMesh(const ref::RefMesh& m, double value, std::string name = {}) {
+    dicraster::Mesh out;
+    out.name = std::move(name);
+    out.type = toCore(m.type);
+    for (const auto& p : m.nodes) out.points.insert(out.points.end(), {p.x, p.y, p.z});
+    out.connectivity.assign(m.conn.begin(), m.conn.end());
+    dicraster::AnalyticShader s;
+    s.function = dicraster::AnalyticFunction::Constant;
+    s.parameters = {value, 0, 0, 0, 0, 0};
+    out.shader = s;
+    return out;
 }
 
 }  // namespace verify

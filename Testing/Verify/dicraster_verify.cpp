@@ -81,18 +81,6 @@ dicraster::Camera coreCamera(int w, int h, const ref::Pinhole& p, dicraster::Dis
     return verify::coreCamera(w, h, p, std::move(d), g_perturb_px);
 }
 
-dicraster::Mesh coreMesh(const ref::RefMesh& m, double value, const char* name) {
-    dicraster::Mesh out;
-    out.name = name;
-    out.type = toCore(m.type);
-    for (const auto& p : m.nodes) out.points.insert(out.points.end(), {p.x, p.y, p.z});
-    out.connectivity.assign(m.conn.begin(), m.conn.end());
-    dicraster::AnalyticShader s;
-    s.function = dicraster::AnalyticFunction::Constant;
-    s.parameters = {value, 0, 0, 0, 0, 0};
-    out.shader = s;
-    return out;
-}
 
 dicraster::RenderOptions verifyOptions(int ss) {
     dicraster::RenderOptions o;

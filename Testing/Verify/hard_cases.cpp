@@ -36,20 +36,6 @@ dicraster::Camera coreCamera(int W, int H, const ref::Pinhole& p) {
     return verify::coreCamera(W, H, p, {}, perturb ? std::atof(perturb) : 0.0);
 }
 
-// Mesh m carries the constant (S^2 + 1)^m, so a pixel's value times S^2 encodes how many of its
-// sub-samples each of (at most two) meshes won.
-dicraster::Mesh coreMesh(const ref::RefMesh& m, double value) {
-    dicraster::Mesh out;
-    out.type = toCore(m.type);
-    for (const auto& p : m.nodes) out.points.insert(out.points.end(), {p.x, p.y, p.z});
-    out.connectivity.assign(m.conn.begin(), m.conn.end());
-    dicraster::AnalyticShader s;
-    s.function = dicraster::AnalyticFunction::Constant;
-    s.parameters = {value, 0, 0, 0, 0, 0};
-    out.shader = s;
-    return out;
-}
-
 // An inadmissible element must be reported per element: the list must agree with the count, and
 // `degenerate` (skipped: zero projected area) is counted with it.
 std::int64_t inadmissibleCount(const dicraster::RenderReport& r) {
@@ -148,13 +134,13 @@ SolverStats solverStats(const Case& c, int n) {
     return st;
 }
 
+}  // namespace
+
 std::string fmt(const char* f, double v) {
     char b[48];
     std::snprintf(b, sizeof b, f, v);
     return b;
 }
-
-}  // namespace
 
 ref::Pinhole standardCamera(int W, int H, double fx) {
     ref::Pinhole p;
@@ -203,6 +189,8 @@ Outcome evaluate(const Case& c) {
 
     dicraster::RenderResult res;
     dicraster::Scene scene;
+    // Mesh m carries the constant (S^2 + 1)^m, so a pixel's value times S^2 encodes how many of its
+    // sub-samples each of (at most two) meshes won.
     for (std::size_t m = 0; m < c.meshes.size(); ++m) scene.meshes.push_back(coreMesh(c.meshes[m], m == 0 ? 1.0 : v1));
     dicraster::RenderOptions opt;
     opt.subsampling = S;

@@ -70,6 +70,9 @@ SampleRef sampleReference(const std::vector<ref::RefMesh>& meshes, const ref::Pi
 // Sub-sample coordinate (pixels) of sub-sample index i at S per pixel (the renderer's positions).
 double sampleCoord(std::int64_t i, int S);
 
+// printf-formats one number (the tables' cells).
+std::string fmt(const char* format, double v);
+
 // ---- Rows ------------------------------------------------------------------------------------------
 enum class Expect {
     Recover,  // admissible: 100 % of covered sub-samples, nothing extra, nearest surface, reprojects

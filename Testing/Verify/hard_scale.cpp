@@ -15,11 +15,6 @@ using ref::P2;
 using ref::P3;
 
 namespace {
-std::string fmt(const char* f, double v) {
-    char b[48];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 // Deterministic uniform numbers in [0, 1) (a fixed LCG: the suite must not vary between runs).
 struct Lcg {

@@ -27,22 +27,7 @@ using ref::P3;
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-    char b[48];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
-dicraster::Mesh toCoreMesh(const ref::RefMesh& m) {
-    dicraster::Mesh out;
-    out.type = toCore(m.type);
-    for (const auto& p : m.nodes) out.points.insert(out.points.end(), {p.x, p.y, p.z});
-    out.connectivity.assign(m.conn.begin(), m.conn.end());
-    dicraster::AnalyticShader s;
-    s.function = dicraster::AnalyticFunction::Constant;
-    out.shader = s;
-    return out;
-}
 
 // A plate with curved edges (plateMesh's in-plane warp) bent into a shell z = kappa (x^2 + y^2),
 // then rotated and placed on the optical axis.
@@ -66,7 +51,7 @@ struct Row {
 bool evaluateTolerance(const Row& row, double tol) {
     const int W = row.W, H = row.H;
     dicraster::Scene scene;
-    scene.meshes = {toCoreMesh(row.mesh)};
+    scene.meshes = {coreMesh(row.mesh, 1.0)};
     dicraster::RenderOptions exact;
     exact.cull_back_faces = false;
     exact.truth = true;

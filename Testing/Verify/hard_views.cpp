@@ -14,11 +14,6 @@ using ref::P2;
 using ref::P3;
 
 namespace {
-std::string fmt(const char* f, double v) {
-    char b[48];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 ref::RefMesh single(Elem e, std::vector<P3> nodes) {
     ref::RefMesh m;
