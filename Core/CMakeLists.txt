@@ -28,6 +28,7 @@ add_library(DICRasterCore
   src/simd/texture_cubic_batch.cpp
   src/simd/tri3_cover.cpp
   src/simd/parallelogram_cover.cpp
+  src/simd/resolve_single.cpp
 )
 add_library(DICRaster::Core ALIAS DICRasterCore)
 target_include_directories(DICRasterCore PUBLIC

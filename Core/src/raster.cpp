@@ -5,6 +5,7 @@
 #include "kernels/shade.hpp"
 #include "kernels/subdivided_cover.hpp"
 #include "kernels/tri3_edge_function.hpp"
+#include "simd/resolve_single.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -14,7 +15,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void resetScratch(TileScratch& s, int channels, double background) {
+void resetScratch(TileScratch& s, int channels, int S, double background) {
     const std::size_t count = s.samples.valid.size();
     if (s.depth_test)
         s.depth.assign(count, kInf);
@@ -23,7 +24,12 @@ void resetScratch(TileScratch& s, int channels, double background) {
     s.winner.assign(count, -1);
     s.xi.resize(count);   // read only where a winner wrote them
     s.eta.resize(count);
-    s.value.assign(count * channels, background);
+    // At S = 1 the resolve takes the background where no element won a sample (resolveSingle);
+    // above, it averages every sub-sample of a covered pixel, the background ones included.
+    if (S == 1)
+        s.value.resize(count * channels);
+    else
+        s.value.assign(count * channels, background);
     s.batch.reserve(count);
 }
 
@@ -56,20 +62,41 @@ bool writesEachSampleOnce(Pathway p) {
 // differ in the last bits; no order of writes reproduces it. So the test can only be dropped where
 // boxes do not meet, and the pairwise check is bounded to small bins (larger ones are conforming
 // patches whose boxes meet anyway).
-bool overlapsDisjoint(const RasterContext& ctx, std::int64_t begin, std::int64_t end) {
-    constexpr std::int64_t kMaxChecked = 8;
-    if (end - begin > kMaxChecked) return false;
-    for (std::int64_t k = begin; k < end; ++k) {
-        const Overlap& o = ctx.bins.overlaps[k];
+bool overlapsDisjoint(const RasterContext& ctx, const std::vector<Overlap>& reach) {
+    constexpr std::size_t kMaxChecked = 8;
+    std::size_t checked = 0;
+    for (std::size_t k = 0; k < reach.size(); ++k) {
+        const Overlap& o = reach[k];
+        if (o.x0 >= o.x1 || o.y0 >= o.y1) continue;  // writes nothing
+        if (++checked > kMaxChecked) return false;
         const bool once = std::visit([&](const auto& elements) { return writesEachSampleOnce(elements[o.element].path); },
                                      ctx.scene.meshes[o.mesh].elements);
         if (!once) return false;
-        for (std::int64_t l = begin; l < k; ++l) {
-            const Overlap& p = ctx.bins.overlaps[l];
+        for (std::size_t l = 0; l < k; ++l) {
+            const Overlap& p = reach[l];
+            if (p.x0 >= p.x1 || p.y0 >= p.y1) continue;
             if (o.x0 < p.x1 && p.x0 < o.x1 && o.y0 < p.y1 && p.y0 < o.y1) return false;
         }
     }
     return true;
+}
+
+// The boxes the tile's overlaps can write: binning's boxes, narrowed where a kernel's own inside
+// test bounds its samples more tightly (tri3 on a regular grid). Both the depth-test decision
+// and the kernels use them, so a triangle whose box reaches a tile its surface misses costs
+// nothing there.
+void reachOverlaps(const RasterContext& ctx, std::int64_t begin, std::int64_t end, TileScratch& s) {
+    s.reach.assign(ctx.bins.overlaps.begin() + begin, ctx.bins.overlaps.begin() + end);
+    if (!s.samples.regular) return;
+    for (Overlap& o : s.reach)
+        std::visit(
+            [&]<ElementType T>(const PreparedElements<T>& elements) {
+                if constexpr (ElementTraits<T>::kTriangle) {
+                    const auto& el = elements[o.element];
+                    if (el.path == Pathway::Tri3) o = tri3Reach(el, o, s.samples, ctx.grid.S);
+                }
+            },
+            ctx.scene.meshes[o.mesh].elements);
 }
 
 void writeBackgroundTruth(Image& image, std::size_t p) {
@@ -86,21 +113,23 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
     mapTileSamples(ctx.camera, ctx.grid, tile, s.samples);
     const int channels = image.channels;
     const std::int64_t begin = ctx.bins.offsets[tile], end = ctx.bins.offsets[tile + 1];
-    s.depth_test = ctx.depth_test == DepthTest::Always || !overlapsDisjoint(ctx, begin, end);
+    reachOverlaps(ctx, begin, end, s);
+    s.depth_test = ctx.depth_test == DepthTest::Always || !overlapsDisjoint(ctx, s.reach);
     s.keep_depth = s.depth_test || ctx.truth;
-    resetScratch(s, channels, ctx.background);
+    resetScratch(s, channels, ctx.grid.S, ctx.background);
 
     // Visibility: every overlap writes the depth buffer; the winner keeps its parent coordinate.
     for (std::int64_t k = begin; k < end; ++k) {
-        const Overlap& o = ctx.bins.overlaps[k];
         const auto local = static_cast<std::int32_t>(k - begin);
+        const Overlap& o = s.reach[local];
+        if (o.x0 >= o.x1 || o.y0 >= o.y1) continue;
         const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
         std::visit(
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 const auto& el = elements[o.element];
                 switch (el.path) {
                     case Pathway::Tri3:
-                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.simd, s);
+                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.grid.S, ctx.simd, s);
                         return;
                     case Pathway::Linear:
                         return coverLinear<T>(el, mesh.linear, o, local, ctx.grid.S, s);
@@ -126,7 +155,8 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
     }
     // Shading after visibility.
     for (std::int64_t k = begin; k < end; ++k) {
-        const Overlap& o = ctx.bins.overlaps[k];
+        const Overlap& o = s.reach[k - begin];
+        if (o.x0 >= o.x1 || o.y0 >= o.y1) continue;
         const PreparedMesh& mesh = ctx.scene.meshes[o.mesh];
         std::visit(
             [&]<ElementType T>(const PreparedElements<T>& elements) {
@@ -141,12 +171,20 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
     const int S = ctx.grid.S;
     const double weight = 1.0 / (static_cast<double>(S) * S);
     const int w = x1 - x0;
-    for (int py = y0; py < y1; ++py) {
+    if (S == 1 && channels == 1) {
+        const auto resolve = ctx.simd ? resolveSingle : resolveSingleScalar;
+        resolve(s.value.data(), s.winner.data(), static_cast<std::size_t>(s.samples.nx), static_cast<std::size_t>(y1 - y0),
+                static_cast<std::size_t>(w), ctx.background,
+                image.values.data() + static_cast<std::size_t>(y0) * image.width + x0, static_cast<std::size_t>(image.width));
+    }
+    for (int py = y0; py < y1 && !(S == 1 && channels == 1); ++py) {
         double* out = image.values.data() + (static_cast<std::size_t>(py) * image.width + x0) * channels;
         const int lj = (py - y0) * S;
-        if (S == 1) {
-            const double* row = s.value.data() + s.index(0, lj) * channels;
-            std::copy(row, row + static_cast<std::size_t>(w) * channels, out);
+        if (S == 1) {  // the scratch values hold only what elements won (resetScratch)
+            const std::size_t t = s.index(0, lj);
+            for (int px = 0; px < w; ++px)
+                for (int c = 0; c < channels; ++c)
+                    out[px * channels + c] = s.winner[t + px] >= 0 ? s.value[(t + px) * channels + c] : ctx.background;
             continue;
         }
         for (int px = 0; px < w; ++px) {

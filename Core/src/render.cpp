@@ -8,6 +8,7 @@
 #include <hwy/targets.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/cache_aligned_allocator.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
@@ -24,6 +25,11 @@
 #include <type_traits>
 
 namespace dicraster {
+
+void* allocatePixels(std::size_t bytes) { return tbb::cache_aligned_allocator<char>().allocate(bytes); }
+void freePixels(void* p, std::size_t bytes) noexcept {
+    tbb::cache_aligned_allocator<char>().deallocate(static_cast<char*>(p), bytes);
+}
 namespace {
 
 void validateOptions(const RenderOptions& o) {

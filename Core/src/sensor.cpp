@@ -28,33 +28,39 @@ namespace {
 // No distortion: the sensor points are already in ideal raster space (no solve), a regular grid
 // whose rows repeat the first row's x; rows are copies, which this runs for every tile of every
 // frame. The values are those of the per-sample formulas below (eq. 15).
-void mapRegularTileSamples(const Intrinsics& K, int S, TileSamples& out) {
+void mapRegularTileSamples(int S, TileSamples& out) {
     const auto nx = static_cast<std::size_t>(out.nx);
     double* qx0 = out.qx.data();
-    double* xn0 = out.xn.data();
-    const double yn_first = (samplePosition(out.gy0, S) - K.cy) / K.fy;
-    for (std::size_t i = 0; i < nx; ++i) {
-        qx0[i] = samplePosition(out.gx0 + static_cast<int>(i), S);
-        xn0[i] = (qx0[i] - K.cx - K.skew * yn_first) / K.fx;
-    }
+    for (std::size_t i = 0; i < nx; ++i) qx0[i] = samplePosition(out.gx0 + static_cast<int>(i), S);
     for (int j = 0; j < out.ny; ++j) {
-        const double y = samplePosition(out.gy0 + j, S);
-        const double yn_row = (y - K.cy) / K.fy;
         const std::size_t row = static_cast<std::size_t>(j) * nx;
-        std::fill_n(out.qy.data() + row, nx, y);
-        std::fill_n(out.yn.data() + row, nx, yn_row);
-        if (j == 0) continue;
-        std::copy_n(qx0, nx, out.qx.data() + row);
-        if (K.skew == 0.0) {
-            std::copy_n(xn0, nx, out.xn.data() + row);
-        } else {
-            for (std::size_t i = 0; i < nx; ++i) out.xn[row + i] = (qx0[i] - K.cx - K.skew * yn_row) / K.fx;
-        }
+        std::fill_n(out.qy.data() + row, nx, samplePosition(out.gy0 + j, S));
+        if (j > 0) std::copy_n(qx0, nx, out.qx.data() + row);
     }
     std::fill(out.valid.begin(), out.valid.end(), std::uint8_t{1});
+    out.normalised = false;
 }
 
 }  // namespace
+
+void TileSamples::ensureNormalised() {
+    if (normalised) return;
+    normalised = true;
+    const auto n = static_cast<std::size_t>(nx);
+    const double yn_first = (qy[0] - K.cy) / K.fy;
+    for (std::size_t i = 0; i < n; ++i) xn[i] = (qx[i] - K.cx - K.skew * yn_first) / K.fx;
+    for (int j = 0; j < ny; ++j) {
+        const std::size_t row = static_cast<std::size_t>(j) * n;
+        const double yn_row = (qy[row] - K.cy) / K.fy;
+        std::fill_n(yn.data() + row, n, yn_row);
+        if (j == 0) continue;
+        if (K.skew == 0.0) {
+            std::copy_n(xn.data(), n, xn.data() + row);
+        } else {
+            for (std::size_t i = 0; i < n; ++i) xn[row + i] = (qx[i] - K.cx - K.skew * yn_row) / K.fx;
+        }
+    }
+}
 
 void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSamples& out) {
     int x0, y0, x1, y1;
@@ -71,10 +77,12 @@ void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSa
     const auto& K = camera.intrinsics();
     const bool distorted = camera.isDistorted();
     out.regular = !distorted;
+    out.K = K;
     if (!distorted) {
-        mapRegularTileSamples(K, S, out);
+        mapRegularTileSamples(S, out);
         return;
     }
+    out.normalised = true;
     for (int j = 0; j < out.ny; ++j) {
         const double y = samplePosition(out.gy0 + j, S);
         for (int i = 0; i < out.nx; ++i) {

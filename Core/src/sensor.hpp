@@ -32,10 +32,16 @@ struct TileGrid {
 struct TileSamples {
     int gx0 = 0, gy0 = 0;  // global index of the first sub-sample
     int nx = 0, ny = 0;    // sub-samples per row / column
-    std::vector<double> qx, qy, xn, yn;
+    std::vector<double> qx, qy, xn, yn;  // xn, yn: read only after ensureNormalised()
     std::vector<std::uint8_t> valid;
     std::int64_t invalid = 0;
     bool regular = true;  // q is the regular sub-sample grid itself (undistorted camera)
+
+    // A regular grid's normalised coordinates are made on first use: the tri3 and parallelogram
+    // kernels never read them, and writing them was a sixth of a tri3 tile's time.
+    void ensureNormalised();
+    bool normalised = true;
+    Intrinsics K{};
 };
 
 void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSamples& out);

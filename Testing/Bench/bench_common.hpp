@@ -38,6 +38,8 @@ struct Options {
     int threads = 1;
     std::string element;  // empty: all element types
     bool wants(ElementType t) const { return element.empty() || element == elementName(t); }
+    std::string shader;   // Benchmark 1: empty, or one of nodal, crdirect, crlutlerp
+    bool wantsShader(const char* key) const { return shader.empty() || shader == key; }
     // Benchmark 4
     int frames = 64;
     int dic_runs = 3;                    // repeats per (mode, threads): each is a whole sequence

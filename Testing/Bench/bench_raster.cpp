@@ -97,6 +97,7 @@ int benchmarkRaster(const Options& o) {
         for (const double midside : {0.5, 0.45}) {
             if (midside != 0.5 && !quadratic) continue;
             for (int shader = 0; shader < 3; ++shader) {
+                if (!o.wantsShader(shaderKey(shader))) continue;
                 const Scene scene{{fullSensorMesh(type, cam, D, tex, shader, midside)}};
                 std::vector<double> total, raster, raster_always;
                 RenderResult last;

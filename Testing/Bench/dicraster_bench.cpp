@@ -34,7 +34,7 @@ namespace {
 const char* kUsage =
     "usage: %s [--benchmark 1|2|3|4|roofline|accuracy|static]... [--runs N] [--threads N] [--scalar]\n"
     "          [--depth-ablation]\n"
-    "          [--element tri3|tri6|quad4|quad8|quad9] [--json FILE] [--out DIR]\n"
+    "          [--element tri3|tri6|quad4|quad8|quad9] [--shader nodal|crdirect|crlutlerp] [--json FILE] [--out DIR]\n"
     "          [--frames N] [--dic-runs N] [--threads-list 1,2,4] [--format bmp|png] [--keep-images]\n"
     "          [--compare-riley] [--riley-venv DIR] [--riley-script FILE] [--riley-runs N]\n"
     "Without --benchmark: 1, 2, 3, 4 and roofline. Benchmarks 1-3 use --threads (default 1), Benchmark 4\n"
@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(a, "--scalar")) o.simd = false;
         else if (!std::strcmp(a, "--depth-ablation")) o.depth_ablation = true;
         else if (!std::strcmp(a, "--element") && (v = next())) o.element = v;
+        else if (!std::strcmp(a, "--shader") && (v = next()) &&
+                 (!std::strcmp(v, "nodal") || !std::strcmp(v, "crdirect") || !std::strcmp(v, "crlutlerp")))
+            o.shader = v;
         else if (!std::strcmp(a, "--benchmark") && (v = next())) which.insert(v);
         else if (!std::strcmp(a, "--json") && (v = next())) json = v;
         else if (!std::strcmp(a, "--out") && (v = next())) o.out_dir = v;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <new>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -64,9 +65,18 @@ struct RenderOptions {
 
 // std::allocator, except that resize() leaves new doubles uninitialised: the raster loop writes
 // every pixel of an image, and zeroing 12.8 MB first (a 1600 x 1000 frame) cost a tenth of a
-// fast element's render.
+// fast element's render. Cache-line aligned (oneTBB's cache-aligned allocation: plain
+// operator new with std::align_val_t maps a fresh, page-faulting block for every frame), so that
+// the resolve's streaming stores cover whole rows of an image whose width is a multiple of 8.
+void* allocatePixels(std::size_t bytes);
+void freePixels(void* p, std::size_t bytes) noexcept;
 template <class T>
 struct UninitialisedAllocator : std::allocator<T> {
+    T* allocate(std::size_t n) {
+        if (n > std::allocator_traits<std::allocator<T>>::max_size(*this)) throw std::bad_array_new_length();
+        return static_cast<T*>(allocatePixels(n * sizeof(T)));
+    }
+    void deallocate(T* p, std::size_t n) noexcept { freePixels(p, n * sizeof(T)); }
     template <class U>
     struct rebind {
         using other = UninitialisedAllocator<U>;

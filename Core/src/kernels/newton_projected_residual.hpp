@@ -129,6 +129,7 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     const Box2& b = el.box;
     NewtonBatch& batch = s.batch;
     batch.clear();
+    s.samples.ensureNormalised();  // the batch carries each sample's ray
     // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar).
     const bool simd_hull = simd && s.samples.regular && !box_test;
     if (simd_hull) {

@@ -145,6 +145,7 @@ void coverHomogeneous(const PreparedElement<T>& el, const Overlap& o, std::int32
     const Vec3 c0 = v1.cross(v2), c1 = v2.cross(v0), c2 = v0.cross(v1);
     const double volume = v0.dot(c0);
     if (!(std::fabs(volume) > 0.0)) return;  // the plane holds the optical centre: edge-on
+    s.samples.ensureNormalised();
     for (int j = o.y0; j < o.y1; ++j)
         for (int i = o.x0; i < o.x1; ++i) {
             const std::size_t t = s.index(i, j);

@@ -1,6 +1,7 @@
 // Tile-local buffers of the raster loop (sec. 3.3): one entry per sub-sample of the tile.
 #pragma once
 
+#include "../binning.hpp"
 #include "../sensor.hpp"
 #include "../simd/newton_batch.hpp"
 
@@ -17,6 +18,7 @@ struct TileCounters {
 
 struct TileScratch {
     TileSamples samples;
+    std::vector<Overlap> reach;         // the tile's overlaps, boxes narrowed to what each can write
     std::vector<double> depth;          // camera-space z of the nearest surface so far
     std::vector<std::int32_t> winner;   // index of the winning overlap in the tile, -1 = none
     std::vector<double> xi, eta;        // its parent coordinate (tri3: perspective-correct)
