@@ -93,7 +93,7 @@ void reachOverlaps(const RasterContext& ctx, std::int64_t begin, std::int64_t en
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 if constexpr (ElementTraits<T>::kTriangle) {
                     const auto& el = elements[o.element];
-                    if (el.path == Pathway::Tri3) o = tri3Reach(el, o, s.samples, ctx.grid.S);
+                    if (el.path == Pathway::Tri3) o = tri3Reach(el, o, s.samples);
                 }
             },
             ctx.scene.meshes[o.mesh].elements);
@@ -129,7 +129,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                 const auto& el = elements[o.element];
                 switch (el.path) {
                     case Pathway::Tri3:
-                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.grid.S, ctx.simd, s);
+                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.simd, s);
                         return;
                     case Pathway::Linear:
                         return coverLinear<T>(el, mesh.linear, o, local, ctx.grid.S, s);
@@ -232,10 +232,15 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
 void fillBackground(const RasterContext& ctx, int tile, Image& image) {
     int x0, y0, x1, y1;
     ctx.grid.pixels(tile, x0, y0, x1, y1);
+    if (image.channels == 1 && ctx.simd)
+        fillBackgroundRows(static_cast<std::size_t>(y1 - y0), static_cast<std::size_t>(x1 - x0), ctx.background,
+                           image.values.data() + static_cast<std::size_t>(y0) * image.width + x0,
+                           static_cast<std::size_t>(image.width));
     for (int py = y0; py < y1; ++py) {
         const std::size_t row = static_cast<std::size_t>(py) * image.width;
-        std::fill(image.values.begin() + static_cast<std::ptrdiff_t>((row + x0) * image.channels),
-                  image.values.begin() + static_cast<std::ptrdiff_t>((row + x1) * image.channels), ctx.background);
+        if (image.channels != 1 || !ctx.simd)
+            std::fill(image.values.begin() + static_cast<std::ptrdiff_t>((row + x0) * image.channels),
+                      image.values.begin() + static_cast<std::ptrdiff_t>((row + x1) * image.channels), ctx.background);
         if (ctx.truth)
             for (int px = x0; px < x1; ++px) writeBackgroundTruth(image, row + px);
     }

@@ -68,6 +68,7 @@ void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSa
     const int S = grid.S;
     out.gx0 = x0 * S;
     out.gy0 = y0 * S;
+    out.S = S;
     out.nx = (x1 - x0) * S;
     out.ny = (y1 - y0) * S;
     const std::size_t count = static_cast<std::size_t>(out.nx) * out.ny;

@@ -32,6 +32,7 @@ struct TileGrid {
 struct TileSamples {
     int gx0 = 0, gy0 = 0;  // global index of the first sub-sample
     int nx = 0, ny = 0;    // sub-samples per row / column
+    int S = 1;             // sub-samples per pixel axis
     std::vector<double> qx, qy, xn, yn;  // xn, yn: read only after ensureNormalised()
     std::vector<std::uint8_t> valid;
     std::int64_t invalid = 0;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
@@ -167,4 +168,82 @@ TEST(InverseMap, NearestRootOfAFoldedProjection) {
         }
     EXPECT_GT(checked, 2000);
     EXPECT_GT(two_roots, 20);  // the fold is really exercised
+}
+
+// kSecondDerivativeBound (element.hpp) bounds sum_i max(|N_i,xixi|, |N_i,xieta|, |N_i,etaeta|)
+// over |xi|, |eta| <= 2: second derivatives here by central differences of the derivatives.
+template <ElementType T>
+void checkSecondDerivativeBound() {
+    constexpr int n = ElementTraits<T>::kNodes;
+    constexpr double h = 1e-5;
+    double largest = 0.0;
+    for (double xi = -2.0; xi <= 2.0 + 1e-12; xi += 0.125)
+        for (double eta = -2.0; eta <= 2.0 + 1e-12; eta += 0.125) {
+            double dxi_p[n], deta_p[n], dxi_m[n], deta_m[n], dxi_e[n], deta_e[n], dxi_f[n], deta_f[n];
+            ElementTraits<T>::shapeDerivatives(xi + h, eta, dxi_p, deta_p);
+            ElementTraits<T>::shapeDerivatives(xi - h, eta, dxi_m, deta_m);
+            ElementTraits<T>::shapeDerivatives(xi, eta + h, dxi_e, deta_e);
+            ElementTraits<T>::shapeDerivatives(xi, eta - h, dxi_f, deta_f);
+            double sum = 0.0;
+            for (int i = 0; i < n; ++i) {
+                const double xx = (dxi_p[i] - dxi_m[i]) / (2 * h), xe = (dxi_e[i] - dxi_f[i]) / (2 * h);
+                const double ee = (deta_e[i] - deta_f[i]) / (2 * h);
+                sum += std::max({std::fabs(xx), std::fabs(xe), std::fabs(ee)});
+            }
+            ASSERT_LE(sum, ElementTraits<T>::kSecondDerivativeBound + 1e-6) << elementName(T) << " " << xi << " " << eta;
+            largest = std::max(largest, sum);
+        }
+    // Not loose by more than the per-node maxima falling at different points can make it.
+    EXPECT_GE(largest, 0.3 * ElementTraits<T>::kSecondDerivativeBound) << elementName(T);
+}
+
+TEST(Elements, SecondDerivativeBound) {
+    checkSecondDerivativeBound<ElementType::Tri6>();
+    checkSecondDerivativeBound<ElementType::Quad4>();
+    checkSecondDerivativeBound<ElementType::Quad8>();
+    checkSecondDerivativeBound<ElementType::Quad9>();
+}
+
+// The solver stops without evaluating the last Newton step when its remainder bound is below the
+// target (inverse_map.hpp). The residual it then reports must bound the true one at the point it
+// returns, which the forward map here measures; and the point must be the root the solver finds
+// when the prediction is off (an escape margin above 1 turns it off).
+TEST(InverseMap, PredictedStopBoundsTheResidual) {
+    using Tr = ElementTraits<ElementType::Quad9>;
+    ClipNodes<ElementType::Quad9> c{};
+    const double px[9] = {-1, 1, 1, -1, 0.1, 1.3, -0.1, -1.2, 0.15};
+    const double py[9] = {-1, -1, 1, 1, -1.25, 0.1, 1.2, -0.1, 0.1};
+    for (int i = 0; i < 9; ++i) {
+        c.X[i] = 0.02 * px[i];
+        c.Y[i] = 0.02 * py[i];
+        c.W[i] = 1.0 + 0.01 * px[i] - 0.02 * py[i];
+    }
+    const NewtonSettings predicted{.focal = 2000.0};
+    NewtonSettings full = predicted;
+    full.escape_margin = 1.5;
+    int early = 0;
+    for (double xi = -0.95; xi <= 0.95; xi += 0.1)
+        for (double eta = -0.95; eta <= 0.95; eta += 0.1) {
+            double N[9];
+            Tr::shape(xi, eta, N);
+            double X = 0, Y = 0, W = 0;
+            for (int i = 0; i < 9; ++i) X += N[i] * c.X[i], Y += N[i] * c.Y[i], W += N[i] * c.W[i];
+            const double xn = X / W, yn = Y / W;
+            const auto r = solveProjectedResidual<ElementType::Quad9>(c, xn, yn, xi + 0.04, eta - 0.03, predicted);
+            const auto f = solveProjectedResidual<ElementType::Quad9>(c, xn, yn, xi + 0.04, eta - 0.03, full);
+            ASSERT_TRUE(r.converged && f.converged) << xi << " " << eta;
+            // Stopped on the bound (it reports the bound, not a measured residual), one step as early.
+            early += r.residual_px != f.residual_px && r.iterations == f.iterations;
+            // The true residual at the returned point, in pixels, from the forward map.
+            Tr::shape(r.xi, r.eta, N);
+            double Xr = 0, Yr = 0, Wr = 0;
+            for (int i = 0; i < 9; ++i) Xr += N[i] * c.X[i], Yr += N[i] * c.Y[i], Wr += N[i] * c.W[i];
+            const double true_px = std::hypot(Xr / Wr - xn, Yr / Wr - yn) * predicted.focal;
+            EXPECT_LE(true_px, r.residual_px + 1e-12) << xi << " " << eta;
+            EXPECT_NEAR(r.xi, f.xi, 1e-12);
+            EXPECT_NEAR(r.eta, f.eta, 1e-12);
+            EXPECT_NEAR(r.depth, Wr, 1e-15);
+            EXPECT_NEAR(r.depth, f.depth, 1e-13);
+        }
+    EXPECT_GT(early, 100);  // of 400 (about half here): the prediction did skip evaluations
 }

@@ -8,6 +8,7 @@
 #include <dicraster/element.hpp>
 #include <dicraster/math.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -59,10 +60,15 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
                                                const NewtonSettings& s) {
     constexpr int n = ElementTraits<T>::kNodes;
     double a[n], b[n];
+    double a_max = 0.0;  // max |a_i|, |b_i|: with kSecondDerivativeBound, bounds R's second derivatives
     for (int i = 0; i < n; ++i) {
         a[i] = xn * nodes.W[i] - nodes.X[i];
         b[i] = yn * nodes.W[i] - nodes.Y[i];
+        a_max = std::max(a_max, std::max(std::fabs(a[i]), std::fabs(b[i])));
     }
+    // Every iterate stays within the escape margin of the domain, where kSecondDerivativeBound holds.
+    const bool predict = s.escape_margin > 0.0 && s.escape_margin <= 1.0;
+    const double remainder = 0.5 * ElementTraits<T>::kSecondDerivativeBound * a_max;
     InverseMapResult r;
     double xi = seed_xi, eta = seed_eta;
     double N[n], dxi[n], deta[n];
@@ -91,10 +97,10 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         // guard costs more than the whole Newton step, and these values are far from overflow.)
         const double r2 = rx * rx + ry * ry;
         const double target = s.target_residual_px * w;
+        const double to_px = s.focal / w;
+        const double det_px = det * to_px * to_px;
         if (last || r2 * (s.focal * s.focal) <= target * target || it >= s.max_iterations) {
-            const double to_px = s.focal / w;
             r.residual_px = std::sqrt(r2) * to_px;
-            const double det_px = det * to_px * to_px;
             r.converged = r.residual_px < s.residual_tolerance_px && std::fabs(det_px) > s.det_tolerance &&
                           std::isfinite(xi) && std::isfinite(eta);
             return r;
@@ -108,7 +114,8 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         double dx = (j11 * rx - j01 * ry) * inv_det;
         double dy = (j00 * ry - j10 * rx) * inv_det;
         const double len = std::fabs(dx) > std::fabs(dy) ? std::fabs(dx) : std::fabs(dy);
-        if (len > s.max_step) {
+        const bool clamped = len > s.max_step;
+        if (clamped) {
             dx *= s.max_step / len;
             dy *= s.max_step / len;
         }
@@ -116,6 +123,22 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
         eta -= dy;
         if (s.escape_margin > 0.0 && !insideParentDomain<T>(xi, eta, s.escape_margin)) {
             r.xi = xi, r.eta = eta, r.iterations = it + 1, r.escaped = true;
+            return r;
+        }
+        // A full Newton step leaves R(xi - delta) = R(xi) - J delta + remainder = the remainder,
+        // at most 1/2 max|d2R| (|dx| + |dy|)^2. When that is already below the target the
+        // evaluation at the new point, which would only confirm it, is skipped: from the affine
+        // seed it is the last of about four.
+        const double step1 = std::fabs(dx) + std::fabs(dy);
+        const double predicted_px = remainder * step1 * step1 * to_px;
+        if (predict && !clamped && predicted_px <= s.target_residual_px) {
+            r.xi = xi, r.eta = eta, r.iterations = it + 1;
+            double w_new = 0.0;  // W at the new point
+            ElementTraits<T>::shape(xi, eta, N);
+            for (int i = 0; i < n; ++i) w_new += N[i] * nodes.W[i];
+            r.depth = w_new;
+            r.residual_px = predicted_px;
+            r.converged = std::fabs(det_px) > s.det_tolerance && std::isfinite(xi) && std::isfinite(eta);
             return r;
         }
         last = len < s.step_tolerance;  // evaluate once more at the final point, then stop

@@ -4,11 +4,11 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
+#include "triangle_spans.hpp"
 #include "../simd/tri3_cover.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace dicraster::detail {
 
@@ -34,72 +34,14 @@ inline bool barycentricCoefficients(const double x[3], const double y[3], double
     return usable;
 }
 
-// Eq. 23's test, lambda_i >= -tolerance (i = 0, 1, 2), solved for the columns of each row of a
-// tile's regular sample grid: along a row each lambda_i is affine in qx, so the samples that can
-// pass form one interval, and its ends move linearly down the rows. Set up once per triangle and
-// tile. The intervals are widened by the test's rounding and by a sample on each side, so that no
-// sample the kernel would take is left out (the kernel still tests each one, so the image does
-// not change); an edge whose bound is not finite bounds nothing.
-class Tri3Spans {
-  public:
-    // Rows [y0, y1) of `samples`, S sub-samples a pixel: column i of row j sits at
-    // (qx[0] + i / S, qy of row 0 + j / S).
-    Tri3Spans(const double a[3], const double b[3], const double c[3], const TileSamples& samples, int S, int y0,
-              int y1) {
-        constexpr double kRounding = 1e-12;  // relative, far above the few ulps eq. 23 is evaluated with
-        const double h = 1.0 / S, qx0 = samples.qx[0], qy0 = samples.qy[0];
-        const double qx_far = std::fabs(qx0) + h * samples.nx;
-        for (int e = 0; e < 3; ++e) {
-            side_[e] = 0;
-            // lambda_e along row j, at the row's start: r(j) = b_e qy(j) + c_e.
-            const double r_top = b[e] * (qy0 + y0 * h) + c[e], r_bottom = b[e] * (qy0 + (y1 - 1) * h) + c[e];
-            const double slack =
-                kBarycentricTolerance +
-                kRounding * (std::fabs(a[e]) * qx_far + std::max(std::fabs(r_top), std::fabs(r_bottom)) + 1.0);
-            if (a[e] == 0.0) {  // the edge is a row: it passes or fails the rows whole
-                if (std::isfinite(r_top) && std::isfinite(r_bottom) && r_top < -slack && r_bottom < -slack) empty_ = true;
-                continue;
-            }
-            // Column of the bound at row j: ((-slack - c_e - b_e qy(j)) / a_e - qx0) / h.
-            first_[e] = ((-slack - c[e] - b[e] * qy0) / a[e] - qx0) / h;
-            step_[e] = -b[e] / a[e];
-            if (std::isfinite(first_[e]) && std::isfinite(step_[e])) side_[e] = a[e] > 0.0 ? 1 : -1;
-        }
-    }
-
-    // Narrows [i0, i1) to the columns of row j that can pass (empty: i1 <= i0).
-    void narrow(int j, int& i0, int& i1) const {
-        if (empty_) {
-            i1 = i0;
-            return;
-        }
-        double lo = i0, hi = i1 - 1;
-        for (int e = 0; e < 3; ++e) {
-            const double at = first_[e] + step_[e] * j;
-            if (side_[e] > 0) lo = std::max(lo, std::floor(at) - 1.0);
-            if (side_[e] < 0) hi = std::min(hi, std::ceil(at) + 1.0);
-        }
-        if (lo > hi) {
-            i1 = i0;
-            return;
-        }
-        i0 = static_cast<int>(lo), i1 = static_cast<int>(hi) + 1;
-    }
-
-  private:
-    double first_[3] = {}, step_[3] = {};
-    int side_[3] = {};     // +1: edge e bounds the columns below (a_e > 0), -1: above, 0: not at all
-    bool empty_ = false;  // an edge along the rows that every row fails
-};
-
 // The sample box an element on the tri3 pathway can write within overlap o on a regular grid:
 // o's box narrowed to the union of its rows' spans (empty when the triangle misses the tile's
 // samples, as in most tiles of a triangle much larger than a tile).
 template <ElementType T>
-inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const TileSamples& samples, int S) {
+inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const TileSamples& samples) {
     double a[3], b[3], c[3];
     barycentricCoefficients(el.qx, el.qy, a, b, c);
-    const Tri3Spans spans(a, b, c, samples, S, o.y0, o.y1);
+    const TriangleSpans spans(a, b, c, kBarycentricTolerance, samples, o.y0, o.y1);
     Overlap reach = o;
     reach.x0 = o.x1, reach.x1 = o.x0, reach.y0 = o.y1, reach.y1 = o.y0;
     for (int j = o.y0; j < o.y1; ++j) {
@@ -116,8 +58,7 @@ inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const T
 // Also used for a tri6 whose midside nodes are its edge midpoints (PreparedElement::reduced): its
 // geometry is exactly the tri3 of its corners, whose barycentrics are its parent coordinates.
 template <ElementType T>
-inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, int S, bool simd,
-                      TileScratch& s) {
+inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd, TileScratch& s) {
     static_assert(ElementTraits<T>::kTriangle);
     // A degenerate triangle's coefficients are not finite: it covers no sample.
     double a[3], b[3], c[3];
@@ -126,7 +67,7 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
     if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
         const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
                           kBarycentricTolerance};
-        const Tri3Spans spans(a, b, c, s.samples, S, o.y0, o.y1);
+        const TriangleSpans spans(a, b, c, kBarycentricTolerance, s.samples, o.y0, o.y1);
         for (int j = o.y0; j < o.y1; ++j) {
             int i0 = o.x0, i1 = o.x1;
             spans.narrow(j, i0, i1);

@@ -8,6 +8,7 @@
 
 #include "simd/newton_batch.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <utility>
 
@@ -133,84 +134,116 @@ HWY_INLINE M insideDomain(D d, V xi, V eta, double margin) {
 
 // One vector of sensor points: the same iteration as solveProjectedResidual, lanes retiring as
 // they meet its stopping rule; retired lanes keep their values.
+// The element's X, Y and W as monomial coefficients (monomialCoefficients), once per batch.
 template <ElementType T>
-HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings& s, double* HWY_RESTRICT xn_p,
-                            double* HWY_RESTRICT yn_p, double* HWY_RESTRICT xi_p, double* HWY_RESTRICT eta_p,
-                            double* HWY_RESTRICT depth_p, double* HWY_RESTRICT ok_p) {
-    using Mo = Monomials<T>;
-    constexpr int nm = Mo::kCount;
-    double cx[nm], cy[nm], cw[nm];
-    monomialCoefficients<T>(nodes.X, cx);
-    monomialCoefficients<T>(nodes.Y, cy);
-    monomialCoefficients<T>(nodes.W, cw);
-    const V xn = hn::LoadU(d, xn_p), yn = hn::LoadU(d, yn_p);
-    // Residual coefficients per lane: x_n W - X and y_n W - Y, expanded.
-    V a[nm], b[nm], wc[nm];
-    for (int m = 0; m < nm; ++m) {
-        wc[m] = hn::Set(d, cw[m]);
-        a[m] = hn::MulSub(xn, wc[m], hn::Set(d, cx[m]));
-        b[m] = hn::MulSub(yn, wc[m], hn::Set(d, cy[m]));
+struct ExpandedNodes {
+    double cx[Monomials<T>::kCount], cy[Monomials<T>::kCount], cw[Monomials<T>::kCount];
+    explicit ExpandedNodes(const ClipNodes<T>& nodes) {
+        monomialCoefficients<T>(nodes.X, cx);
+        monomialCoefficients<T>(nodes.Y, cy);
+        monomialCoefficients<T>(nodes.W, cw);
     }
-    V xi = hn::LoadU(d, xi_p), eta = hn::LoadU(d, eta_p);
-    V out_xi = xi, out_eta = eta, out_w = hn::Zero(d), out_ok = hn::Zero(d);
-    const V zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
-    const V focal = hn::Set(d, s.focal), focal2 = hn::Set(d, s.focal * s.focal);
-    const V target = hn::Set(d, s.target_residual_px), tol = hn::Set(d, s.residual_tolerance_px);
-    const V det_tol = hn::Set(d, s.det_tolerance), max_step = hn::Set(d, s.max_step);
-    const V step_tol = hn::Set(d, s.step_tolerance);
-    M active = hn::FirstN(d, hn::Lanes(d));
-    M last = hn::Not(active);
-    for (int it = 0;; ++it) {
-        const V X[3] = {one, xi, hn::Mul(xi, xi)}, Y[3] = {one, eta, hn::Mul(eta, eta)};
-        const V DX[3] = {zero, one, hn::Mul(two, xi)}, DY[3] = {zero, one, hn::Mul(two, eta)};
-        V rx = zero, ry = zero, j00 = zero, j01 = zero, j10 = zero, j11 = zero, w = zero, w_xi = zero, w_eta = zero;
+};
+
+// The batch-wide constants of the iteration, as vectors.
+struct IterationConstants {
+    V zero, one, two, focal, focal2, target, tol, det_tol, max_step, step_tol, stall;
+    bool predict;
+    explicit IterationConstants(D d, const NewtonSettings& s)
+        : zero(hn::Zero(d)), one(hn::Set(d, 1.0)), two(hn::Set(d, 2.0)), focal(hn::Set(d, s.focal)),
+          focal2(hn::Set(d, s.focal * s.focal)), target(hn::Set(d, s.target_residual_px)),
+          tol(hn::Set(d, s.residual_tolerance_px)), det_tol(hn::Set(d, s.det_tolerance)),
+          max_step(hn::Set(d, s.max_step)), step_tol(hn::Set(d, s.step_tolerance)),
+          stall(hn::Set(d, s.stall_residual_px)),
+          // Every iterate stays within the escape margin of the domain, where kSecondDerivativeBound holds.
+          predict(s.escape_margin > 0.0 && s.escape_margin <= 1.0) {}
+};
+
+// One vector of sensor points in flight: the same iteration as solveProjectedResidual, lanes
+// retiring as they meet its stopping rule; retired lanes keep their values.
+template <ElementType T>
+struct VectorSolve {
+    static constexpr int nm = Monomials<T>::kCount;
+    V a[nm], b[nm];    // residual coefficients per lane: x_n W - X and y_n W - Y, expanded
+    V remainder;       // 1/2 max|d2 R| per unit step, for the predicted stop
+    V xi, eta, out_xi, out_eta, out_w, out_ok;
+    M active, last;
+
+    // Lanes [0, n) of xn/yn/xi/eta (n <= Lanes; the rest take no part).
+    VectorSolve(D d, const ClipNodes<T>& nodes, const ExpandedNodes<T>& e, const V* wc, const double* xn_p,
+                const double* yn_p, const double* xi_p, const double* eta_p, std::size_t n) {
+        const V xn = hn::LoadU(d, xn_p), yn = hn::LoadU(d, yn_p);
+        for (int m = 0; m < nm; ++m) {
+            a[m] = hn::MulSub(xn, wc[m], hn::Set(d, e.cx[m]));
+            b[m] = hn::MulSub(yn, wc[m], hn::Set(d, e.cy[m]));
+        }
+        // max over the nodes of |x_n W_i - X_i|, |y_n W_i - Y_i| (the nodal values, as the
+        // scalar code has them) bounds R's second derivatives with kSecondDerivativeBound.
+        V a_max = hn::Zero(d);
+        for (int i = 0; i < ElementTraits<T>::kNodes; ++i) {
+            const V w_i = hn::Set(d, nodes.W[i]);
+            a_max = hn::Max(a_max, hn::Abs(hn::Sub(hn::Mul(xn, w_i), hn::Set(d, nodes.X[i]))));
+            a_max = hn::Max(a_max, hn::Abs(hn::Sub(hn::Mul(yn, w_i), hn::Set(d, nodes.Y[i]))));
+        }
+        remainder = hn::Mul(hn::Set(d, 0.5 * ElementTraits<T>::kSecondDerivativeBound), a_max);
+        xi = hn::LoadU(d, xi_p), eta = hn::LoadU(d, eta_p);
+        out_xi = xi, out_eta = eta, out_w = hn::Zero(d), out_ok = hn::Zero(d);
+        active = hn::FirstN(d, n);
+        last = hn::Not(hn::FirstN(d, hn::Lanes(d)));
+    }
+
+    // Retires the lanes in `m` with the given results; false once no lane is left.
+    HWY_INLINE bool retire(D d, M m, V x, V e, V w, V ok) {
+        out_xi = hn::IfThenElse(m, x, out_xi);
+        out_eta = hn::IfThenElse(m, e, out_eta);
+        out_w = hn::IfThenElse(m, w, out_w);
+        out_ok = hn::IfThenElse(m, ok, out_ok);
+        active = hn::AndNot(m, active);
+        return !hn::AllFalse(d, active);
+    }
+
+    // Iteration `it`; false once every lane has retired.
+    HWY_INLINE bool iterate(D d, int it, const V* wc, const IterationConstants& c, const NewtonSettings& s) {
+        const V X[3] = {c.one, xi, hn::Mul(xi, xi)}, Y[3] = {c.one, eta, hn::Mul(eta, eta)};
+        const V DX[3] = {c.zero, c.one, hn::Mul(c.two, xi)}, DY[3] = {c.zero, c.one, hn::Mul(c.two, eta)};
+        V rx = c.zero, ry = c.zero, j00 = c.zero, j01 = c.zero, j10 = c.zero, j11 = c.zero, w = c.zero,
+          w_xi = c.zero, w_eta = c.zero;
         evaluate<T>(a, X, Y, DX, DY, rx, j00, j01);
         evaluate<T>(b, X, Y, DX, DY, ry, j10, j11);
         evaluate<T>(wc, X, Y, DX, DY, w, w_xi, w_eta);  // derivatives unused: the compiler drops them
         const V det = j00 * j11 - j01 * j10;
         const V r2 = rx * rx + ry * ry;
-        const V tw = target * w;
-        const M behind = hn::Not(hn::Gt(w, zero));
-        const M singular = hn::Or(hn::Eq(det, zero), hn::Not(hn::IsFinite(det)));
-        const M reached = hn::Le(r2 * focal2, tw * tw);
-        const M stop_now = it >= s.max_iterations ? hn::FirstN(d, hn::Lanes(d))
-                                                  : hn::Or(hn::Or(last, reached), behind);
+        const V tw = c.target * w;
+        const M behind = hn::Not(hn::Gt(w, c.zero));
+        const M singular = hn::Or(hn::Eq(det, c.zero), hn::Not(hn::IsFinite(det)));
+        const M reached = hn::Le(r2 * c.focal2, tw * tw);
+        const M stop_now = it >= s.max_iterations ? hn::FirstN(d, hn::Lanes(d)) : hn::Or(hn::Or(last, reached), behind);
         const M finishing = hn::And(active, hn::Or(stop_now, singular));
         if (!hn::AllFalse(d, finishing)) {
             // Acceptance at the returned point, as in the scalar solver.
-            const V to_px = focal / w;
+            const V to_px = c.focal / w;
             const V res_px = hn::Sqrt(r2) * to_px;
             const V det_px = hn::Abs(det * to_px * to_px);
-            M ok = hn::And(hn::Lt(res_px, tol), hn::Gt(det_px, det_tol));
+            M ok = hn::And(hn::Lt(res_px, c.tol), hn::Gt(det_px, c.det_tol));
             ok = hn::And(ok, hn::And(hn::IsFinite(xi), hn::IsFinite(eta)));
             ok = hn::AndNot(behind, ok);
             // A singular Jacobian before the stopping rule holds is a failure, as in the scalar code.
             ok = hn::And(ok, stop_now);
-            out_xi = hn::IfThenElse(finishing, xi, out_xi);
-            out_eta = hn::IfThenElse(finishing, eta, out_eta);
-            out_w = hn::IfThenElse(finishing, w, out_w);
-            out_ok = hn::IfThenElse(finishing, hn::IfThenElseZero(ok, one), out_ok);
-            active = hn::AndNot(finishing, active);
-            if (hn::AllFalse(d, active)) break;
+            if (!retire(d, finishing, xi, eta, w, hn::IfThenElseZero(ok, c.one))) return false;
         }
+        const V escaped_flag = hn::Set(d, -1.0);
         if (it >= s.stall_iterations) {
-            const V stall = hn::Set(d, s.stall_residual_px) * w;
-            const M stalled = hn::And(active, hn::Gt(r2 * focal2, stall * stall));
-            if (!hn::AllFalse(d, stalled)) {
-                out_xi = hn::IfThenElse(stalled, xi, out_xi);
-                out_eta = hn::IfThenElse(stalled, eta, out_eta);
-                out_ok = hn::IfThenElse(stalled, hn::Set(d, -1.0), out_ok);
-                active = hn::AndNot(stalled, active);
-                if (hn::AllFalse(d, active)) break;
-            }
+            const V stall = c.stall * w;
+            const M stalled = hn::And(active, hn::Gt(r2 * c.focal2, stall * stall));
+            if (!hn::AllFalse(d, stalled) && !retire(d, stalled, xi, eta, out_w, escaped_flag)) return false;
         }
-        const V inv_det = one / det;
+        const V inv_det = c.one / det;
         V dx = (j11 * rx - j01 * ry) * inv_det;
         V dy = (j00 * ry - j10 * rx) * inv_det;
         const V len = hn::Max(hn::Abs(dx), hn::Abs(dy));
-        const M clamp = hn::Gt(len, max_step);
+        const M clamp = hn::Gt(len, c.max_step);
         if (!hn::AllFalse(d, clamp)) {  // rare after the affine seed: skip the divide otherwise
-            const V scale = hn::IfThenElse(clamp, max_step / len, one);
+            const V scale = hn::IfThenElse(clamp, c.max_step / len, c.one);
             dx = dx * scale;
             dy = dy * scale;
         }
@@ -218,29 +251,63 @@ HWY_INLINE void solveVector(D d, const ClipNodes<T>& nodes, const NewtonSettings
         eta = hn::IfThenElse(active, eta - dy, eta);
         if (s.escape_margin > 0.0) {
             const M escaped = hn::AndNot(insideDomain<T>(d, xi, eta, s.escape_margin), active);
-            if (!hn::AllFalse(d, escaped)) {
-                out_xi = hn::IfThenElse(escaped, xi, out_xi);
-                out_eta = hn::IfThenElse(escaped, eta, out_eta);
-                out_ok = hn::IfThenElse(escaped, hn::Set(d, -1.0), out_ok);
-                active = hn::AndNot(escaped, active);
-                if (hn::AllFalse(d, active)) break;
+            if (!hn::AllFalse(d, escaped) && !retire(d, escaped, xi, eta, out_w, escaped_flag)) return false;
+        }
+        if (c.predict) {  // the step's remainder already below the target: no evaluation to confirm it
+            const V step1 = hn::Add(hn::Abs(dx), hn::Abs(dy));
+            const M done = hn::AndNot(clamp, hn::And(active, hn::Le(remainder * step1 * step1 * c.focal, c.target * w)));
+            if (!hn::AllFalse(d, done)) {
+                const V to_px = c.focal / w;
+                M ok = hn::Gt(hn::Abs(det * to_px * to_px), c.det_tol);
+                ok = hn::And(ok, hn::And(hn::IsFinite(xi), hn::IsFinite(eta)));
+                // W at the new point, as the scalar code has it.
+                V w_new = c.zero, w_new_xi = c.zero, w_new_eta = c.zero;
+                const V X1[3] = {c.one, xi, hn::Mul(xi, xi)}, Y1[3] = {c.one, eta, hn::Mul(eta, eta)};
+                const V DX1[3] = {c.zero, c.one, hn::Mul(c.two, xi)}, DY1[3] = {c.zero, c.one, hn::Mul(c.two, eta)};
+                evaluate<T>(wc, X1, Y1, DX1, DY1, w_new, w_new_xi, w_new_eta);
+                if (!retire(d, done, xi, eta, w_new, hn::IfThenElseZero(ok, c.one))) return false;
             }
         }
-        last = hn::And(active, hn::Lt(len, step_tol));
+        last = hn::And(active, hn::Lt(len, c.step_tol));
+        return true;
     }
-    hn::StoreU(out_xi, d, xi_p);
-    hn::StoreU(out_eta, d, eta_p);
-    hn::StoreU(out_w, d, depth_p);
-    hn::StoreU(out_ok, d, ok_p);
-}
+};
 
+// Two vectors in flight at once: an iteration is one long dependent chain (powers, sums, the
+// divide), so a second, independent chain fills the pipeline the first leaves idle.
 template <ElementType T>
 void solveBatch(const ClipNodes<T>& nodes, const NewtonSettings& s, NewtonBatch& batch) {
+    constexpr int kInFlight = 2;
+    static_assert(kInFlight * 8 <= NewtonBatch::kPad);
     const D d;
     const std::size_t L = hn::Lanes(d);
-    for (std::size_t k = 0; k < batch.count; k += L)
-        solveVector<T>(d, nodes, s, batch.xn.data() + k, batch.yn.data() + k, batch.xi.data() + k,
-                       batch.eta.data() + k, batch.depth.data() + k, batch.converged.data() + k);
+    const ExpandedNodes<T> expanded(nodes);
+    V wc[Monomials<T>::kCount];
+    for (int m = 0; m < Monomials<T>::kCount; ++m) wc[m] = hn::Set(d, expanded.cw[m]);
+    const IterationConstants c(d, s);
+    for (std::size_t k = 0; k < batch.count; k += kInFlight * L) {
+        auto solve = [&](std::size_t at) {
+            return VectorSolve<T>(d, nodes, expanded, wc, batch.xn.data() + at, batch.yn.data() + at,
+                                  batch.xi.data() + at, batch.eta.data() + at,
+                                  at < batch.count ? std::min(L, batch.count - at) : 0);
+        };
+        VectorSolve<T> v[kInFlight] = {solve(k), solve(k + L)};
+        bool running[kInFlight];
+        bool any = false;
+        for (int u = 0; u < kInFlight; ++u) any = (running[u] = !hn::AllFalse(d, v[u].active)) || any;
+        for (int it = 0; any; ++it) {
+            any = false;
+            for (int u = 0; u < kInFlight; ++u)
+                if (running[u]) any = (running[u] = v[u].iterate(d, it, wc, c, s)) || any;
+        }
+        for (int u = 0; u < kInFlight; ++u) {
+            const std::size_t at = k + u * L;
+            hn::StoreU(v[u].out_xi, d, batch.xi.data() + at);
+            hn::StoreU(v[u].out_eta, d, batch.eta.data() + at);
+            hn::StoreU(v[u].out_w, d, batch.depth.data() + at);
+            hn::StoreU(v[u].out_ok, d, batch.converged.data() + at);
+        }
+    }
 }
 
 void SolveTri6(const ClipNodes<ElementType::Tri6>& c, const NewtonSettings& s, NewtonBatch& b) { solveBatch(c, s, b); }

@@ -14,9 +14,10 @@
 namespace dicraster::detail {
 
 // Structure of arrays, one entry per candidate sensor point. Capacity is kept a multiple of the
-// widest SIMD vector (8 doubles) so that kernels may read and write whole vectors past `count`.
+// widest SIMD vector (8 doubles), plus two more, so that kernels may read and write two whole
+// vectors past `count`.
 struct NewtonBatch {
-    static constexpr std::size_t kPad = 8;
+    static constexpr std::size_t kPad = 16;
     std::size_t count = 0;
     std::vector<std::size_t> sample;  // tile-local sub-sample index
     std::vector<double> xn, yn;       // target normalised coordinate
@@ -27,7 +28,7 @@ struct NewtonBatch {
 
     void clear() { count = 0; }
     void reserve(std::size_t n) {
-        const std::size_t cap = (n + kPad - 1) / kPad * kPad + kPad;
+        const std::size_t cap = (n + 7) / 8 * 8 + kPad;
         if (xn.size() >= cap) return;
         for (auto* v : {&xn, &yn, &xi, &eta, &depth, &converged}) v->resize(cap, 0.0);
         sample.resize(cap, 0);

@@ -38,6 +38,20 @@ void ResolveSingle(const double* value, const std::int32_t* winner, std::size_t 
     hwy::FlushStream();
 }
 
+void FillBackgroundRows(std::size_t rows, std::size_t n, double background, double* out, std::size_t out_stride) {
+    const hn::ScalableTag<double> d;
+    const std::size_t L = hn::Lanes(d);
+    const auto bg = hn::Set(d, background);
+    for (std::size_t j = 0; j < rows; ++j) {
+        double* o = out + j * out_stride;
+        std::size_t i = 0;
+        for (; i < n && reinterpret_cast<std::uintptr_t>(o + i) % (L * sizeof(double)) != 0; ++i) o[i] = background;
+        for (; i + L <= n; i += L) hn::Stream(bg, d, o + i);
+        for (; i < n; ++i) o[i] = background;
+    }
+    hwy::FlushStream();
+}
+
 }  // namespace dicraster::detail::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -45,10 +59,15 @@ HWY_AFTER_NAMESPACE();
 namespace dicraster::detail {
 
 HWY_EXPORT(ResolveSingle);
+HWY_EXPORT(FillBackgroundRows);
 
 void resolveSingle(const double* value, const std::int32_t* winner, std::size_t stride, std::size_t rows,
                    std::size_t n, double background, double* out, std::size_t out_stride) {
     HWY_DYNAMIC_DISPATCH(ResolveSingle)(value, winner, stride, rows, n, background, out, out_stride);
+}
+
+void fillBackgroundRows(std::size_t rows, std::size_t n, double background, double* out, std::size_t out_stride) {
+    HWY_DYNAMIC_DISPATCH(FillBackgroundRows)(rows, n, background, out, out_stride);
 }
 
 }  // namespace dicraster::detail

@@ -14,6 +14,9 @@ namespace dicraster::detail {
 void resolveSingle(const double* value, const std::int32_t* winner, std::size_t stride, std::size_t rows,
                    std::size_t n, double background, double* out, std::size_t out_stride);
 
+// A tile no element reaches (any S, one channel): every pixel the background, streamed likewise.
+void fillBackgroundRows(std::size_t rows, std::size_t n, double background, double* out, std::size_t out_stride);
+
 inline void resolveSingleScalar(const double* value, const std::int32_t* winner, std::size_t stride,
                                 std::size_t rows, std::size_t n, double background, double* out,
                                 std::size_t out_stride) {
