@@ -54,26 +54,56 @@ struct TableWeightsV {
     }
 };
 
+// The 4 x 4 stencil of one interior sample as taps . weights per lane: the caller adds the four
+// lanes (a row of the stencil is one vector).
+template <class Weights>
+HWY_INLINE V4 stencilLanes(const CubicBatchTexture& tex, const Weights& weights, double x, double y) {
+    const D4 d;
+    HWY_ALIGN double wy[4];
+    const int ix = static_cast<int>(x), iy = static_cast<int>(y);  // x, y >= 1: truncation = floor
+    const V4 wx = weights(x - ix);
+    hn::Store(weights(y - iy), d, wy);
+    const double* row = tex.texels + static_cast<std::ptrdiff_t>(iy - 1) * tex.width + (ix - 1);
+    V4 acc = hn::Mul(hn::Set(d, wy[0]), hn::LoadU(d, row));
+    for (int b = 1; b < 4; ++b) acc = hn::MulAdd(hn::Set(d, wy[b]), hn::LoadU(d, row + b * tex.width), acc);
+    return hn::Mul(acc, wx);
+}
+
 template <class Weights>
 void sampleStencil(const CubicBatchTexture& tex, const Weights& weights, const double* s, const double* t,
                    std::size_t n, double* out, std::uint8_t* handled) {
     const D4 d;
     const double xmax = tex.width - 2.0, ymax = tex.height - 2.0;
-    HWY_ALIGN double wy[4];
-    for (std::size_t k = 0; k < n; ++k) {
+    // Interior only: all 16 taps inside, so no clamping or mirroring changes an index.
+    auto interior = [&](double x, double y) { return x >= 1.0 && x < xmax && y >= 1.0 && y < ymax; };
+    std::size_t k = 0;
+#if HWY_TARGET != HWY_SCALAR  // (SampleCubicBatch leaves targets under 4 lanes to the scalar path)
+    // Four samples at a time where all four are interior: their four lane sums in one transpose
+    // (two interleaves and two block concatenations) instead of four horizontal reductions.
+    for (; k + 4 <= n; k += 4) {
+        double x[4], y[4];
+        bool all = true;
+        for (int j = 0; j < 4; ++j) {
+            x[j] = s[k + j] * tex.width - 0.5, y[j] = t[k + j] * tex.height - 0.5;
+            all = all && interior(x[j], y[j]);
+        }
+        if (!all) break;
+        const V4 p0 = stencilLanes(tex, weights, x[0], y[0]), p1 = stencilLanes(tex, weights, x[1], y[1]);
+        const V4 p2 = stencilLanes(tex, weights, x[2], y[2]), p3 = stencilLanes(tex, weights, x[3], y[3]);
+        // Within each 128-bit block: [p0_0 + p0_1, p1_0 + p1_1 | p0_2 + p0_3, p1_2 + p1_3].
+        const V4 s01 = hn::Add(hn::InterleaveLower(d, p0, p1), hn::InterleaveUpper(d, p0, p1));
+        const V4 s23 = hn::Add(hn::InterleaveLower(d, p2, p3), hn::InterleaveUpper(d, p2, p3));
+        hn::StoreU(hn::Add(hn::ConcatLowerLower(d, s23, s01), hn::ConcatUpperUpper(d, s23, s01)), d, out + k);
+        for (int j = 0; j < 4; ++j) handled[k + j] = 1;
+    }
+#endif
+    for (; k < n; ++k) {
         const double x = s[k] * tex.width - 0.5, y = t[k] * tex.height - 0.5;
-        // Interior only: all 16 taps inside, so no clamping or mirroring changes an index.
-        if (!(x >= 1.0 && x < xmax && y >= 1.0 && y < ymax)) {
+        if (!interior(x, y)) {
             handled[k] = 0;
             continue;
         }
-        const int ix = static_cast<int>(x), iy = static_cast<int>(y);  // x, y >= 1: truncation = floor
-        const V4 wx = weights(x - ix);
-        hn::Store(weights(y - iy), d, wy);
-        const double* row = tex.texels + static_cast<std::ptrdiff_t>(iy - 1) * tex.width + (ix - 1);
-        V4 acc = hn::Mul(hn::Set(d, wy[0]), hn::LoadU(d, row));
-        for (int b = 1; b < 4; ++b) acc = hn::MulAdd(hn::Set(d, wy[b]), hn::LoadU(d, row + b * tex.width), acc);
-        out[k] = hn::GetLane(hn::SumOfLanes(d, hn::Mul(acc, wx)));
+        out[k] = hn::GetLane(hn::SumOfLanes(d, stencilLanes(tex, weights, x, y)));
         handled[k] = 1;
     }
 }
