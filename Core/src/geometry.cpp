@@ -121,6 +121,13 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
     elements.reserve(static_cast<std::size_t>(count));
     out.attributes.reserve(static_cast<std::size_t>(count) * n * out.stride);
     report.elements += count;
+    // Cells are about a kilobyte each and come one by one: growing the vector from empty copied
+    // each twice over, a quarter of a curved sphere's preparation. Room for two cells per
+    // remaining element when the first comes (at most 4 MiB; beyond, it grows as usual).
+    auto reserveCells = [&](std::int64_t e) {
+        if (cells.capacity() == 0)
+            cells.reserve(static_cast<std::size_t>(std::min<std::int64_t>(2 * (count - e), 4096)));
+    };
     auto inadmissible = [&](std::int64_t e, InadmissibleReason why) {
         ++report.inadmissible;
         report.inadmissible_elements.push_back({mesh_index, e, why});
@@ -204,6 +211,7 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
                 el.path = Pathway::Homogeneous;
             } else {
                 el.path = Pathway::Cells;
+                reserveCells(e);
                 el.sub_begin = static_cast<std::int64_t>(cells.size());
                 CellStats st;
                 Box2 box{kHuge, kHuge, -kHuge, -kHuge};
@@ -243,6 +251,7 @@ void prepareMesh(const Mesh& mesh, int mesh_index, int frame, const Camera& came
             if (fold == 0) {
                 // The projection may fold (self-occlusion): cells, the nearest sheet wins.
                 el.path = Pathway::Cells;
+                reserveCells(e);
                 el.sub_begin = static_cast<std::int64_t>(cells.size());
                 CellStats st;
                 Box2 box{kHuge, kHuge, -kHuge, -kHuge};

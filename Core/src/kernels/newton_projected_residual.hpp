@@ -17,6 +17,11 @@ namespace dicraster::detail {
 constexpr double kHullTolerancePx = 1e-9;
 
 inline bool insideFan(const Hull& h, double x, double y) {
+    if (h.convex) {  // the fan's union is the polygon, the intersection of its outer half-planes
+        for (int j = 0; j < h.count; ++j)
+            if (!(h.outer[j](x, y) >= -kHullTolerancePx)) return false;
+        return true;
+    }
     for (int j = 0; j < h.count; ++j) {
         const int k = j + 1 == h.count ? 0 : j + 1;
         if (h.radial[j](x, y) >= -kHullTolerancePx && h.radial[k](x, y) <= kHullTolerancePx &&
@@ -87,6 +92,7 @@ HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
         const Line2& e = el.hull.outer[j];
         row.outer_a[j] = e.a, row.outer_b[j] = e.b, row.outer_c[j] = e.c;
     }
+    row.convex = el.hull.convex;
     row.tolerance = kHullTolerancePx;
     for (int i = 0; i < 6; ++i) row.seed[i] = el.seed[i];
     row.triangle = ElementTraits<T>::kTriangle;
@@ -194,21 +200,35 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
         }
         again.clear();
     };
+    // A point Newton from the affine seed failed on (not escaped): retried serially.
+    auto retry = [&](std::size_t q, double& xi, double& eta, double& depth) {
+        InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
+        for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)
+            r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
+        if (r.converged) xi = r.xi, eta = r.eta, depth = r.depth;
+        else ++s.counters.newton_failures;
+        return r.converged;
+    };
+    if (!folded && !map) {
+        // The common case without branches on the outcome: which of the points the hull passed
+        // are on the element follows the silhouettes, which a branch predictor does not.
+        for (std::size_t q = 0; q < batch.count; ++q) {
+            double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
+            bool found = batch.converged[q] > 0.0;
+            if (batch.converged[q] == 0.0) [[unlikely]]
+                found = retry(q, xi, eta, depth);
+            const std::size_t t = batch.sample[q];
+            s.showIf(found & insideParentDomain<T>(xi, eta, domain_tolerance) & s.nearer(t, depth), t, depth, k, xi,
+                     eta);
+        }
+        return;
+    }
     for (std::size_t q = 0; q < batch.count; ++q) {
         const std::size_t t = batch.sample[q];
         double xi = batch.xi[q], eta = batch.eta[q], depth = batch.depth[q];
         bool found = batch.converged[q] > 0.0;
         // < 0: escaped, heading for a root off the element. A folded cell tries its own seeds below.
-        if (batch.converged[q] == 0.0 && !folded) {
-            InverseMapResult r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], cxi, ceta, settings);
-            for (std::size_t f = 0; !r.converged && f < seeds.size(); ++f)
-                r = solveProjectedResidual<G>(clip, batch.xn[q], batch.yn[q], seeds[f][0], seeds[f][1], settings);
-            if (r.converged) {
-                xi = r.xi, eta = r.eta, depth = r.depth, found = true;
-            } else {
-                ++s.counters.newton_failures;
-            }
-        }
+        if (batch.converged[q] == 0.0 && !folded) found = retry(q, xi, eta, depth);
         // With back faces culled, a folded cell (one fold curve between its front- and back-facing
         // sheets) shows its front-facing root: once found, no other seed can beat it.
         if (found && folded && cull && !(facing<G>(clip, xi, eta) < 0.0)) found = false;

@@ -59,6 +59,13 @@ struct TileScratch {
         xi[t] = x;
         eta[t] = e;
     }
+    // show() where `take`, as selects rather than a branch.
+    void showIf(bool take, std::size_t t, double z, std::int32_t k, double x, double e) {
+        if (keep_depth) depth[t] = take ? z : depth[t];
+        winner[t] = take ? k : winner[t];
+        xi[t] = take ? x : xi[t];
+        eta[t] = take ? e : eta[t];
+    }
 };
 
 }  // namespace dicraster::detail

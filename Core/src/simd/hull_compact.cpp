@@ -26,7 +26,14 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
         const auto lanes = hn::FirstN(d, n - i);
         const V qx = hn::MaskedLoad(lanes, d, qx_p + i), qy = hn::MaskedLoad(lanes, d, qy_p + i);
         auto pass = lanes;
-        if (h.fans > 0) {
+        if (h.fans > 0 && h.convex) {  // half the lines of the fan test (insideFan)
+            for (int j = 0; j < h.fans; ++j) {
+                const V outer = hn::Add(hn::Add(hn::Mul(hn::Set(d, h.outer_a[j]), qx), hn::Mul(hn::Set(d, h.outer_b[j]), qy)),
+                                        hn::Set(d, h.outer_c[j]));
+                pass = hn::And(pass, hn::Ge(outer, lo));
+            }
+            if (hn::AllFalse(d, pass)) continue;
+        } else if (h.fans > 0) {
             auto inside = hn::FirstN(d, 0);
             V r0 = hn::Add(hn::Add(hn::Mul(hn::Set(d, h.radial_a[0]), qx), hn::Mul(hn::Set(d, h.radial_b[0]), qy)),
                            hn::Set(d, h.radial_c[0]));

@@ -19,6 +19,7 @@ struct HullRow {
     // each line l(x, y) = a x + b y + c.
     double radial_a[kMax + 1], radial_b[kMax + 1], radial_c[kMax + 1];
     double outer_a[kMax], outer_b[kMax], outer_c[kMax];
+    bool convex = false;  // the fan's union is convex: the outer lines alone decide
     double tolerance = 0.0;
     double seed[6] = {};    // xi ~ seed[0] qx + seed[1] qy + seed[2], eta ~ seed[3] qx + ...
     bool triangle = false;  // clamp the seed into the triangle (else into [-1, 1]^2)
