@@ -54,9 +54,11 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
         if (h.triangle) {
             xi = hn::Max(xi, zero), eta = hn::Max(eta, zero);
             const V sum = hn::Add(xi, eta);
-            const auto over = hn::Gt(sum, one);
-            xi = hn::IfThenElse(over, hn::Div(xi, sum), xi);
-            eta = hn::IfThenElse(over, hn::Div(eta, sum), eta);
+            const auto over = hn::And(pass, hn::Gt(sum, one));
+            if (!hn::AllFalse(d, over)) {  // the divides only where a seed needs them
+                xi = hn::IfThenElse(over, hn::Div(xi, sum), xi);
+                eta = hn::IfThenElse(over, hn::Div(eta, sum), eta);
+            }
         } else {
             xi = hn::Min(hn::Max(xi, minus_one), one);
             eta = hn::Min(hn::Max(eta, minus_one), one);
