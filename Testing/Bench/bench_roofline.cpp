@@ -194,10 +194,11 @@ int benchmarkRoofline(const Options& o) {
         std::printf("(Benchmark 1 gives the measured rates: running it)\n");
         benchmarkRaster(o);
     }
-    // DRAM bytes per sample at SS = 1: the f64 image written once (8 B) plus its write-allocate
-    // read (8 B); the tile scratch (depth, parent coordinate, winner) and the texture window
-    // (uv in 0.4-0.6 magnifies ~200 texels over 1600 pixels) stay in L1/L2.
-    const double dram_bytes = 16.0;
+    // DRAM bytes per sample at SS = 1: the f64 image written once (8 B), with streaming stores
+    // (no write-allocate read; resolve_single.cpp); the tile scratch (depth, parent coordinate,
+    // winner) and the texture window (uv in 0.4-0.6 magnifies ~200 texels over 1600 pixels) stay
+    // in L1/L2.
+    const double dram_bytes = 8.0;
     std::printf("\nKernel model per sample and Benchmark 1's measured rate (raster loop, 1 thread, SIMD build)\n");
     std::printf("%-34s %6s %7s %8s %11s %12s %13s %6s %9s\n", "kernel", "flops", "DRAM B", "cache B", "meas MPx/s",
                 "meas GFLOP/s", "bound GFLOP/s", "limit", "of bound");
@@ -262,7 +263,7 @@ int benchmarkRoofline(const Options& o) {
                           {"bound_gflops", bound}}});
     }
     std::printf("bound = min(AVX-512 peak %.1f GFLOP/s, flops/byte x bandwidth): DRAM %.1f GB/s for the kernels "
-                "(16 B/sample: the f64 image), L2 %.1f GB/s for the texture stencil (128 B/sample). Ridge point: %.1f "
+                "(8 B/sample: the f64 image, streamed), L2 %.1f GB/s for the texture stencil (128 B/sample). Ridge point: %.1f "
                 "flop/B (DRAM), %.1f flop/B (L2); limit names the roof that binds.\n",
                 peak, dram, l2, peak / dram, peak / l2);
     return 0;
