@@ -4,7 +4,7 @@
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
-#include "triangle_spans.hpp"
+#include "half_plane_spans.hpp"
 #include "../simd/tri3_cover.hpp"
 
 #include <algorithm>
@@ -41,7 +41,7 @@ template <ElementType T>
 inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const TileSamples& samples) {
     double a[3], b[3], c[3];
     barycentricCoefficients(el.qx, el.qy, a, b, c);
-    const TriangleSpans spans(a, b, c, kBarycentricTolerance, samples, o.y0, o.y1);
+    const HalfPlaneSpans spans(a, b, c, 3, kBarycentricTolerance, samples, o.y0, o.y1);
     Overlap reach = o;
     reach.x0 = o.x1, reach.x1 = o.x0, reach.y0 = o.y1, reach.y1 = o.y0;
     for (int j = o.y0; j < o.y1; ++j) {
@@ -67,7 +67,7 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
     if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
         const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
                           kBarycentricTolerance};
-        const TriangleSpans spans(a, b, c, kBarycentricTolerance, s.samples, o.y0, o.y1);
+        const HalfPlaneSpans spans(a, b, c, 3, kBarycentricTolerance, s.samples, o.y0, o.y1);
         for (int j = o.y0; j < o.y1; ++j) {
             int i0 = o.x0, i1 = o.x1;
             spans.narrow(j, i0, i1);
