@@ -176,35 +176,36 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
         resolve(s.value.data(), s.winner.data(), static_cast<std::size_t>(s.samples.nx), static_cast<std::size_t>(y1 - y0),
                 static_cast<std::size_t>(w), ctx.background,
                 image.values.data() + static_cast<std::size_t>(y0) * image.width + x0, static_cast<std::size_t>(image.width));
-    }
-    for (int py = y0; py < y1 && !(S == 1 && channels == 1); ++py) {
-        double* out = image.values.data() + (static_cast<std::size_t>(py) * image.width + x0) * channels;
-        const int lj = (py - y0) * S;
-        if (S == 1) {  // the scratch values hold only what elements won (resetScratch)
-            const std::size_t t = s.index(0, lj);
-            for (int px = 0; px < w; ++px)
-                for (int c = 0; c < channels; ++c)
-                    out[px * channels + c] = s.winner[t + px] >= 0 ? s.value[(t + px) * channels + c] : ctx.background;
-            continue;
-        }
-        for (int px = 0; px < w; ++px) {
-            // A pixel no element reaches is the background exactly, as in a tile with no element
-            // (fillBackground): the mean of S^2 copies can be an ulp off, and which tiles hold an
-            // element depends on the tile size, which the image must not.
-            bool covered = false;
-            for (int b = 0; b < S && !covered; ++b)
-                for (int a = 0; a < S; ++a) covered = covered || s.winner[s.index(px * S + a, lj + b)] >= 0;
-            if (!covered) {
-                std::fill_n(out + px * channels, channels, ctx.background);
+    } else {
+        for (int py = y0; py < y1; ++py) {
+            double* out = image.values.data() + (static_cast<std::size_t>(py) * image.width + x0) * channels;
+            const int lj = (py - y0) * S;
+            if (S == 1) {  // the scratch values hold only what elements won (resetScratch)
+                const std::size_t t = s.index(0, lj);
+                for (int px = 0; px < w; ++px)
+                    for (int c = 0; c < channels; ++c)
+                        out[px * channels + c] = s.winner[t + px] >= 0 ? s.value[(t + px) * channels + c] : ctx.background;
                 continue;
             }
-            for (int c = 0; c < channels; ++c) {
-                double sum = 0.0;
-                for (int b = 0; b < S; ++b) {
-                    const double* sub = s.value.data() + s.index(px * S, lj + b) * channels + c;
-                    for (int a = 0; a < S; ++a) sum += sub[a * channels];
+            for (int px = 0; px < w; ++px) {
+                // A pixel no element reaches is the background exactly, as in a tile with no element
+                // (fillBackground): the mean of S^2 copies can be an ulp off, and which tiles hold an
+                // element depends on the tile size, which the image must not.
+                bool covered = false;
+                for (int b = 0; b < S && !covered; ++b)
+                    for (int a = 0; a < S; ++a) covered = covered || s.winner[s.index(px * S + a, lj + b)] >= 0;
+                if (!covered) {
+                    std::fill_n(out + px * channels, channels, ctx.background);
+                    continue;
                 }
-                out[px * channels + c] = sum * weight;
+                for (int c = 0; c < channels; ++c) {
+                    double sum = 0.0;
+                    for (int b = 0; b < S; ++b) {
+                        const double* sub = s.value.data() + s.index(px * S, lj + b) * channels + c;
+                        for (int a = 0; a < S; ++a) sum += sub[a * channels];
+                    }
+                    out[px * channels + c] = sum * weight;
+                }
             }
         }
     }

@@ -132,8 +132,6 @@ HWY_INLINE M insideDomain(D d, V xi, V eta, double margin) {
     }
 }
 
-// One vector of sensor points: the same iteration as solveProjectedResidual, lanes retiring as
-// they meet its stopping rule; retired lanes keep their values.
 // The element's X, Y and W as monomial coefficients (monomialCoefficients), once per batch.
 template <ElementType T>
 struct ExpandedNodes {
