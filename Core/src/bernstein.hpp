@@ -64,10 +64,25 @@ struct BinomialTable {
 };
 inline constexpr BinomialTable kBinomial{};
 
+// Trinomial coefficients n! / (i! j! (n - i - j)!) and their inverses, as constants: the
+// triangle products below scale every coefficient by them, and computing them there was most of
+// a product's time.
+struct MultinomialTable {
+    double c[kTable][kTable][kTable] = {};
+    double inv[kTable][kTable][kTable] = {};
+    constexpr MultinomialTable() {
+        for (int n = 0; n < kTable; ++n)
+            for (int i = 0; i <= n; ++i)
+                for (int j = 0; i + j <= n; ++j) {
+                    c[n][i][j] = kBinomial.fact[n] / (kBinomial.fact[i] * kBinomial.fact[j] * kBinomial.fact[n - i - j]);
+                    inv[n][i][j] = 1.0 / c[n][i][j];
+                }
+    }
+};
+inline constexpr MultinomialTable kMultinomial{};
+
 inline double binomial(int n, int k) { return kBinomial.c[n][k]; }
-inline double multinomial(int n, int i, int j) {
-    return kBinomial.fact[n] / (kBinomial.fact[i] * kBinomial.fact[j] * kBinomial.fact[n - i - j]);
-}
+inline double multinomial(int n, int i, int j) { return kMultinomial.c[n][i][j]; }
 
 inline Poly zeroLike(bool tri, int p, int q) {
     Poly r;
@@ -124,7 +139,7 @@ inline Poly multiply(const Poly& f, const Poly& g) {
             for (int b = 0; a + b <= f.p; ++b)
                 for (int c = 0; c <= g.p; ++c)
                     for (int d = 0; c + d <= g.p; ++d) r.c[a + c][b + d] += fs[a][b] * gs[c][d];
-        r.forEach([&](int i, int j, double v) { r.c[i][j] = v / multinomial(n, i, j); });
+        r.forEach([&](int i, int j, double v) { r.c[i][j] = v * kMultinomial.inv[n][i][j]; });
         return r;
     }
     double fs[Poly::kMax][Poly::kMax], gs[Poly::kMax][Poly::kMax];
