@@ -7,6 +7,7 @@
 #include <functional>
 #include <mutex>
 #include <string_view>
+#include <type_traits>
 
 namespace dicraster {
 namespace {
@@ -70,6 +71,37 @@ std::size_t fingerprint(const Mesh& mesh, int frame) {
     return h;
 }
 
+template <class V>
+std::size_t heldBytes(const V& v) {
+    return v.capacity() * sizeof(typename V::value_type);
+}
+
+std::size_t meshBytes(const Mesh& m) {
+    std::size_t b = heldBytes(m.points) + heldBytes(m.connectivity) + heldBytes(m.displacements) + m.name.capacity();
+    for (const auto& d : m.displacements) b += heldBytes(d);
+    std::visit(
+        [&](const auto& sh) {
+            using S = std::decay_t<decltype(sh)>;
+            if constexpr (std::is_same_v<S, NodalShader>) b += heldBytes(sh.values);
+            else b += heldBytes(sh.uv);  // a texture is shared with the scene, not copied
+        },
+        m.shader);
+    return b;
+}
+
+// The prepared record's arrays (the texture sampler's small tables aside).
+std::size_t preparedBytes(const detail::StaticMesh& s) {
+    std::size_t b = sizeof(detail::PreparedMesh) + heldBytes(s.report.inadmissible_elements);
+    if (const detail::PreparedMesh* p = s.prepared.get()) {
+        b += heldBytes(p->attributes) + heldBytes(p->linear);
+        std::visit([&](const auto& e) { b += heldBytes(e); }, p->elements);
+        std::visit([&](const auto& c) { b += heldBytes(c); }, p->cells);
+    }
+    if (const detail::TileBins* t = s.bins.get())
+        b += sizeof(detail::TileBins) + heldBytes(t->offsets) + heldBytes(t->overlaps) + heldBytes(t->active);
+    return b;
+}
+
 }  // namespace
 
 // One static mesh's copy and its prepared record, which points into the copy (analytic shader,
@@ -115,6 +147,14 @@ std::int64_t GeometryCache::reused() const {
 std::int64_t GeometryCache::prepared() const {
     const std::lock_guard lock(impl_->mutex);
     return impl_->prepared;
+}
+
+std::size_t GeometryCache::bytes() const {
+    const std::lock_guard lock(impl_->mutex);
+    std::size_t b = heldBytes(impl_->slots);
+    for (const CacheSlot& slot : impl_->slots)
+        if (slot.entry) b += sizeof(CacheEntry) + meshBytes(slot.entry->mesh) + preparedBytes(slot.entry->prepared);
+    return b;
 }
 
 namespace detail {

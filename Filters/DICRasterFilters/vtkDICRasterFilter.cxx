@@ -52,7 +52,8 @@ struct vtkDICRasterFilter::Internals
   // with vtkErrorMacro; Core's InputError (from the texture) propagates to the caller.
   static bool Prepare(
     vtkDICRasterFilter* self, vtkDataObject* input, vtkImageData* texture, Prepared& out);
-  static dicraster::MemoryEstimate Estimate(const Prepared& prepared);
+  // Core's estimate plus what the geometry caches hold now.
+  dicraster::MemoryEstimate Estimate(const Prepared& prepared) const;
 };
 
 namespace
@@ -307,7 +308,7 @@ bool vtkDICRasterFilter::Internals::Prepare(
   return true;
 }
 
-dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared& prepared)
+dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared& prepared) const
 {
   // One update renders the frame for each camera in turn, one job at a time, and keeps every
   // camera's image as a VTK image while the next is rendered and converted: the in-memory
@@ -316,7 +317,15 @@ dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared
   held.push_back(*std::max_element(held.begin(), held.end(), [](const auto& a, const auto& b) {
     return static_cast<double>(a.width()) * a.height() < static_cast<double>(b.width()) * b.height();
   }));
-  return dicraster::estimateMemory(prepared.Scene.Scene, held, prepared.Options, true, 1);
+  dicraster::MemoryEstimate m =
+    dicraster::estimateMemory(prepared.Scene.Scene, held, prepared.Options, true, 1);
+  // The caches keep their meshes through the next update (it reuses or replaces them).
+  for (const dicraster::GeometryCache& cache : this->Geometry)
+  {
+    m.geometry += cache.bytes();
+    m.total += cache.bytes();
+  }
+  return m;
 }
 
 bool vtkDICRasterFilter::GetSensorModelEnabled()
@@ -363,7 +372,7 @@ vtkTypeInt64 vtkDICRasterFilter::EstimateMemory()
     vtkErrorMacro(<< e.what());
     return -1;
   }
-  const dicraster::MemoryEstimate m = Internals::Estimate(prepared);
+  const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared);
   this->EstimatedGeometryMemory = static_cast<vtkTypeInt64>(m.geometry);
   this->EstimatedFramesMemory = static_cast<vtkTypeInt64>(m.frames);
   this->EstimatedPerThreadMemory = static_cast<vtkTypeInt64>(m.per_thread);
@@ -412,7 +421,7 @@ int vtkDICRasterFilter::RequestData(
     }
     if (this->MemoryBudget > 0)
     {
-      const dicraster::MemoryEstimate m = Internals::Estimate(prepared);
+      const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared);
       if (m.total > static_cast<std::size_t>(this->MemoryBudget))
       {
         vtkErrorMacro("Rendering needs about "

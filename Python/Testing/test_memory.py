@@ -52,6 +52,26 @@ def test_filter_estimate_has_eq_37_parts():
     assert t4["total"] - t1["total"] == 4 * t4["per_thread"] - t1["per_thread"]
 
 
+def test_filter_estimate_counts_the_kept_static_geometry():
+    """A mesh that stays the same from one update to the next is kept prepared, per camera
+    (Core's GeometryCache), from its second update on; EstimateMemory counts what is kept: a
+    prepared record of about a kilobyte per drawn surface element and camera."""
+    mesh = hex8_block((20, 16, 1))
+    filt = dicraster.vtkDICRasterFilter()
+    filt.SetInputData(mesh)
+    for cam in cameras(320, 240):
+        filt.AddCamera(cam)
+    before = filt.EstimateMemory()
+    geometry_before = filt.GetEstimatedGeometryMemory()
+    for _ in range(2):
+        filt.Modified()
+        filt.Update()
+    kept = filt.EstimateMemory() - before
+    assert filt.GetEstimatedGeometryMemory() - geometry_before == kept
+    faces = 2 * 20 * 16 + 2 * (20 + 16)  # the block's surface quads, about half of them drawn
+    assert 2 * (faces // 4) * 500 < kept < 2 * faces * 8000
+
+
 def test_filter_estimate_errors():
     filt = dicraster.vtkDICRasterFilter()
     from dicraster.vtkerrors import ErrorCollector

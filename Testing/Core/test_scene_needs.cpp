@@ -7,6 +7,7 @@
 #include <dicraster/render.hpp>
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <cmath>
@@ -302,4 +303,40 @@ TEST(SceneNeeds, GeometryCacheReusesWhatStaysTheSame) {
     const Scene scene = build(0, 0.0);
     expectSameImage(other.render(scene, 0).image, other.render(scene, 0, {}, cache).image, "other camera");
     EXPECT_EQ(cache.reused(), reused);
+}
+
+// GeometryCache::bytes() (what the VTK filter adds to its memory estimate) against the heap the
+// cache really holds: glibc's count of allocated bytes before and after the render that fills it
+// (the first render through it only takes fingerprints). One thread, so that every allocation of
+// the render is in the calling thread's arena, the one mallinfo2 reports.
+TEST(SceneNeeds, GeometryCacheBytesAreTheHeapItHolds) {
+    auto build = [] {
+        Mesh fixture = gridMesh(ElementType::Quad8, 40, 30, -4, 4, -3, 3, [](double x, double y) {
+            return Vec3(x, -y, 12.0 + 0.1 * x * x);
+        });
+        nodal(fixture, 1.0);
+        return Scene{{fixture}};
+    };
+    RenderOptions o;
+    o.threads = 1;
+    const Renderer renderer(frontCamera(320, 240, 200.0), o);
+    GeometryCache cache;
+    renderer.render(build(), 0, {}, cache);
+    EXPECT_EQ(cache.prepared(), 0);  // fingerprints only
+    const std::size_t empty = cache.bytes();
+    auto heap = [] {
+        const struct mallinfo2 m = mallinfo2();
+        return static_cast<double>(m.uordblks + m.hblkhd);
+    };
+    const double before = heap();
+    {
+        const Scene scene = build();
+        const RenderResult kept = renderer.render(scene, 0, {}, cache);
+        EXPECT_GT(kept.report.rasterised, 1000);
+    }
+    const double held = heap() - before;
+    ASSERT_EQ(cache.prepared(), 1);
+    const double bytes = static_cast<double>(cache.bytes() - empty);
+    EXPECT_GT(held, 1e6);  // 1200 quad8 elements: the record alone is about a megabyte
+    EXPECT_NEAR(bytes, held, 0.05 * held) << "bytes() " << bytes << ", heap held " << held;
 }

@@ -201,6 +201,9 @@ public:
     // Static meshes reused and prepared by renders through this cache so far.
     std::int64_t reused() const;
     std::int64_t prepared() const;
+    // Bytes it holds now: each kept mesh's copy, its prepared record and its bins (what a memory
+    // estimate of the next render through it must add; estimateMemory knows nothing of caches).
+    std::size_t bytes() const;
 
     struct Impl;
 
