@@ -310,6 +310,9 @@ TEST(SceneNeeds, GeometryCacheReusesWhatStaysTheSame) {
 // (the first render through it only takes fingerprints). One thread, so that every allocation of
 // the render is in the calling thread's arena, the one mallinfo2 reports.
 TEST(SceneNeeds, GeometryCacheBytesAreTheHeapItHolds) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    GTEST_SKIP() << "a sanitizer's allocator replaces glibc's, whose count mallinfo2 reports";
+#endif
     auto build = [] {
         Mesh fixture = gridMesh(ElementType::Quad8, 40, 30, -4, 4, -3, 3, [](double x, double y) {
             return Vec3(x, -y, 12.0 + 0.1 * x * x);
