@@ -21,6 +21,10 @@ namespace {
 struct Sequence {
     double wall = 0, geometry = 0, raster = 0;
     std::vector<Image> images;
+    void add(RenderResult&& r) {
+        geometry += r.report.geometry_seconds, raster += r.report.raster_seconds;
+        images.push_back(std::move(r.image));
+    }
 };
 
 }  // namespace
@@ -62,10 +66,7 @@ int benchmarkStatic(const Options& o) {
     auto shared = [&] {
         Sequence s;
         const auto t0 = std::chrono::steady_clock::now();
-        renderFrames(scene, {cam}, opt, [&](int, int, RenderResult&& r) {
-            s.geometry += r.report.geometry_seconds, s.raster += r.report.raster_seconds;
-            s.images.push_back(std::move(r.image));
-        });
+        renderFrames(scene, {cam}, opt, [&](int, int, RenderResult&& r) { s.add(std::move(r)); });
         s.wall = seconds(t0);
         return s;
     };
@@ -73,11 +74,7 @@ int benchmarkStatic(const Options& o) {
         Sequence s;
         const Renderer renderer(cam, opt);
         const auto t0 = std::chrono::steady_clock::now();
-        for (int f = 0; f < frames; ++f) {
-            RenderResult r = renderer.render(scene, f);
-            s.geometry += r.report.geometry_seconds, s.raster += r.report.raster_seconds;
-            s.images.push_back(std::move(r.image));
-        }
+        for (int f = 0; f < frames; ++f) s.add(renderer.render(scene, f));
         s.wall = seconds(t0);
         return s;
     };
@@ -92,9 +89,7 @@ int benchmarkStatic(const Options& o) {
             Mesh deformed = specimen;
             deformed.displacements = {specimen.displacements[f]};
             const Scene step{{fixture, std::move(deformed)}};
-            RenderResult r = renderer.render(step, 0, {}, cache);
-            s.geometry += r.report.geometry_seconds, s.raster += r.report.raster_seconds;
-            s.images.push_back(std::move(r.image));
+            s.add(renderer.render(step, 0, {}, cache));
         }
         s.wall = seconds(t0);
         return s;

@@ -146,22 +146,19 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
                            s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
         }
     }
-    for (int j = o.y0; j < o.y1 && !simd_hull; ++j) {
-        for (int i = o.x0; i < o.x1; ++i) {
-            const std::size_t t = s.index(i, j);
-            if (!s.samples.valid[t]) continue;
-            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
-            if (use_fan && !insideFan(el.hull, qx, qy)) continue;
+    if (!simd_hull) {
+        s.forEachSample(o.x0, o.y0, o.x1, o.y1, [&](std::size_t t, double qx, double qy) {
+            if (use_fan && !insideFan(el.hull, qx, qy)) return;
             if (box_test && (qx < b.x0 - kHullTolerancePx || qx > b.x1 + kHullTolerancePx ||
                              qy < b.y0 - kHullTolerancePx || qy > b.y1 + kHullTolerancePx))
-                continue;
+                return;
             // Start from the element's affine inverse, clamped into the parent domain: exact for an
             // affine image, within a few hundredths otherwise, so Newton needs one or two steps and
             // the result does not depend on the order in which samples are visited.
             double sx, sy;
             affineStart<T>(el, qx, qy, sx, sy);
             batch.push(t, s.samples.xn[t], s.samples.yn[t], sx, sy);
-        }
+        });
     }
     s.counters.samples_tested += static_cast<std::int64_t>(batch.count);
     if (simd)

@@ -51,21 +51,16 @@ inline void coverParallelogram(const PreparedElement<T>& el, const Overlap& o, s
         });
         return;
     }
-    for (int j = o.y0; j < o.y1; ++j) {
-        for (int i = o.x0; i < o.x1; ++i) {
-            const std::size_t t = s.index(i, j);
-            if (!s.samples.valid[t]) continue;
-            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
-            const double h = e.h[0] * qx + e.h[1] * qy + e.h[2];
-            const double f = e.f[0] * qx + e.f[1] * qy + e.f[2];
-            const double g = e.g[0] * qx + e.g[1] * qy + e.g[2];
-            const double limit = e.bound * h;
-            // |xi| <= 1 + tolerance as |xi / W| <= (1 + tolerance) / W: no divide for the test.
-            if (!(h > 0.0) || !(std::fabs(f) <= limit) || !(std::fabs(g) <= limit)) continue;
-            const double z = 1.0 / h;
-            if (s.nearer(t, z)) s.show(t, z, k, f * z, g * z);
-        }
-    }
+    s.forEachSample(o.x0, o.y0, o.x1, o.y1, [&](std::size_t t, double qx, double qy) {
+        const double h = e.h[0] * qx + e.h[1] * qy + e.h[2];
+        const double f = e.f[0] * qx + e.f[1] * qy + e.f[2];
+        const double g = e.g[0] * qx + e.g[1] * qy + e.g[2];
+        const double limit = e.bound * h;
+        // |xi| <= 1 + tolerance as |xi / W| <= (1 + tolerance) / W: no divide for the test.
+        if (!(h > 0.0) || !(std::fabs(f) <= limit) || !(std::fabs(g) <= limit)) return;
+        const double z = 1.0 / h;
+        if (s.nearer(t, z)) s.show(t, z, k, f * z, g * z);
+    });
 }
 
 }  // namespace dicraster::detail

@@ -74,19 +74,15 @@ inline void coverLinearTriangle(const LinearVertex& A, const LinearVertex& B, co
     const double x[3] = {A.qx, B.qx, C.qx}, y[3] = {A.qy, B.qy, C.qy};
     double a[3], b[3], c[3];
     if (!barycentricCoefficients(x, y, a, b, c)) return;  // zero projected area
-    for (int j = r.y0; j < r.y1; ++j)
-        for (int i = r.x0; i < r.x1; ++i) {
-            const std::size_t t = s.index(i, j);
-            if (!s.samples.valid[t]) continue;
-            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
-            const double l0 = a[0] * qx + b[0] * qy + c[0];
-            const double l1 = a[1] * qx + b[1] * qy + c[1];
-            const double l2 = a[2] * qx + b[2] * qy + c[2];
-            if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) continue;
-            const double p0 = l0 * A.inv_w, p1 = l1 * B.inv_w, p2 = l2 * C.inv_w;
-            const double z = 1.0 / (p0 + p1 + p2);
-            if (s.nearer(t, z)) s.show(t, z, k, (p0 * xa + p1 * xb + p2 * xc) * z, (p0 * ya + p1 * yb + p2 * yc) * z);
-        }
+    s.forEachSample(r.x0, r.y0, r.x1, r.y1, [&](std::size_t t, double qx, double qy) {
+        const double l0 = a[0] * qx + b[0] * qy + c[0];
+        const double l1 = a[1] * qx + b[1] * qy + c[1];
+        const double l2 = a[2] * qx + b[2] * qy + c[2];
+        if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) return;
+        const double p0 = l0 * A.inv_w, p1 = l1 * B.inv_w, p2 = l2 * C.inv_w;
+        const double z = 1.0 / (p0 + p1 + p2);
+        if (s.nearer(t, z)) s.show(t, z, k, (p0 * xa + p1 * xb + p2 * xc) * z, (p0 * ya + p1 * yb + p2 * yc) * z);
+    });
 }
 
 template <ElementType T>
@@ -146,21 +142,17 @@ void coverHomogeneous(const PreparedElement<T>& el, const Overlap& o, std::int32
     const double volume = v0.dot(c0);
     if (!(std::fabs(volume) > 0.0)) return;  // the plane holds the optical centre: edge-on
     s.samples.ensureNormalised();
-    for (int j = o.y0; j < o.y1; ++j)
-        for (int i = o.x0; i < o.x1; ++i) {
-            const std::size_t t = s.index(i, j);
-            if (!s.samples.valid[t]) continue;
-            const Vec3 d(s.samples.xn[t], s.samples.yn[t], 1.0);
-            const double e0 = d.dot(c0), e1 = d.dot(c1), e2 = d.dot(c2);
-            const double sum = e0 + e1 + e2;
-            if (!(std::fabs(sum) > 0.0)) continue;
-            const double inv = 1.0 / sum;
-            const double l0 = e0 * inv, l1 = e1 * inv, l2 = e2 * inv;
-            if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) continue;
-            const double z = volume * inv;
-            if (!(z > 0.0) || !s.nearer(t, z)) continue;
-            s.show(t, z, k, l1, l2);
-        }
+    s.forEachSample(o.x0, o.y0, o.x1, o.y1, [&](std::size_t t, double, double) {
+        const Vec3 d(s.samples.xn[t], s.samples.yn[t], 1.0);  // the ray, not the raster position
+        const double e0 = d.dot(c0), e1 = d.dot(c1), e2 = d.dot(c2);
+        const double sum = e0 + e1 + e2;
+        if (!(std::fabs(sum) > 0.0)) return;
+        const double inv = 1.0 / sum;
+        const double l0 = e0 * inv, l1 = e1 * inv, l2 = e2 * inv;
+        if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) return;
+        const double z = volume * inv;
+        if (z > 0.0 && s.nearer(t, z)) s.show(t, z, k, l1, l2);
+    });
 }
 
 }  // namespace dicraster::detail

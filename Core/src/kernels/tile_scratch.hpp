@@ -40,6 +40,16 @@ struct TileScratch {
     bool nearer(std::size_t t, double z) const {
         return depth_test ? z < depth[t] : z < std::numeric_limits<double>::infinity();
     }
+    // The scalar kernels' loop over the valid samples of the half-open box [x0, x1) x [y0, y1):
+    // sample(t, qx, qy) with each one's tile index and ideal raster position.
+    template <class Sample>
+    void forEachSample(int x0, int y0, int x1, int y1, Sample&& sample) const {
+        for (int j = y0; j < y1; ++j)
+            for (int i = x0; i < x1; ++i) {
+                const std::size_t t = index(i, j);
+                if (samples.valid[t]) sample(t, samples.qx[t], samples.qy[t]);
+            }
+    }
     // The SIMD cover kernels' row loop over the half-open sample box [x0, x1) x [y0, y1):
     // row(qx, qy, n, depth_in, depth_out, xi, eta, winner) with the row's buffers, the depth ones
     // as nearer() and show() use them (depth_in null: no depth test; depth_out null: not kept).

@@ -79,24 +79,17 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
         }
         return;
     }
-    for (int j = o.y0; j < o.y1; ++j) {
-        for (int i = o.x0; i < o.x1; ++i) {
-            const std::size_t t = s.index(i, j);
-            if (!s.samples.valid[t]) continue;
-            const double qx = s.samples.qx[t], qy = s.samples.qy[t];
-            const double l0 = a[0] * qx + b[0] * qy + c[0];
-            const double l1 = a[1] * qx + b[1] * qy + c[1];
-            const double l2 = a[2] * qx + b[2] * qy + c[2];
-            if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance)
-                continue;
-            // Hyperbolic interpolation: 1/W is affine in raster space.
-            const double p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
-            const double inv = p0 + p1 + p2;
-            const double z = 1.0 / inv;
-            if (!s.nearer(t, z)) continue;
-            s.show(t, z, k, p1 * z, p2 * z);
-        }
-    }
+    s.forEachSample(o.x0, o.y0, o.x1, o.y1, [&](std::size_t t, double qx, double qy) {
+        const double l0 = a[0] * qx + b[0] * qy + c[0];
+        const double l1 = a[1] * qx + b[1] * qy + c[1];
+        const double l2 = a[2] * qx + b[2] * qy + c[2];
+        if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) return;
+        // Hyperbolic interpolation: 1/W is affine in raster space.
+        const double p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
+        const double inv = p0 + p1 + p2;
+        const double z = 1.0 / inv;
+        if (s.nearer(t, z)) s.show(t, z, k, p1 * z, p2 * z);
+    });
 }
 
 }  // namespace dicraster::detail
