@@ -21,6 +21,7 @@
 #include <dicraster/render.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <optional>
 #include <string>
@@ -86,6 +87,29 @@ std::string LeafName(vtkCompositeDataIterator* it)
   }
   return "block " + std::to_string(it->GetCurrentFlatIndex());
 }
+
+// Adds the steady_clock time since construction to `total` when it goes out of scope, so that a
+// section that throws or returns early is still counted.
+class ScopedSeconds
+{
+public:
+  explicit ScopedSeconds(double& total)
+    : Total(total)
+    , Start(std::chrono::steady_clock::now())
+  {
+  }
+  ~ScopedSeconds()
+  {
+    this->Total +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - this->Start).count();
+  }
+  ScopedSeconds(const ScopedSeconds&) = delete;
+  ScopedSeconds& operator=(const ScopedSeconds&) = delete;
+
+private:
+  double& Total;
+  std::chrono::steady_clock::time_point Start;
+};
 }
 
 vtkDICRasterFilter::vtkDICRasterFilter()
@@ -392,14 +416,18 @@ int vtkDICRasterFilter::RequestData(
     return 0;
   }
   output->Initialize();
+  this->LastConversionSeconds = this->LastRenderSeconds = this->LastOutputSeconds = 0.0;
 
   std::vector<vtkSmartPointer<vtkImageData>> images;
   Prepared prepared;
   try
   {
-    if (!Internals::Prepare(this, input, textureImage, prepared))
     {
-      return 0;
+      const ScopedSeconds timer(this->LastConversionSeconds);
+      if (!Internals::Prepare(this, input, textureImage, prepared))
+      {
+        return 0;
+      }
     }
     std::optional<dicraster::SensorModel> sensor;
     std::string sensorError;
@@ -459,9 +487,14 @@ int vtkDICRasterFilter::RequestData(
         return !this->CheckAbort();
       };
       const auto& camera = prepared.Cameras[static_cast<std::size_t>(c)];
-      const dicraster::Renderer renderer(camera, prepared.Options);
-      dicraster::RenderResult result = renderer.render(
-        scene.Scene, 0, progress, this->Internal->Geometry[static_cast<std::size_t>(c)]);
+      dicraster::RenderResult result;
+      {
+        const ScopedSeconds timer(this->LastRenderSeconds);
+        const dicraster::Renderer renderer(camera, prepared.Options);
+        result = renderer.render(
+          scene.Scene, 0, progress, this->Internal->Geometry[static_cast<std::size_t>(c)]);
+      }
+      const ScopedSeconds timer(this->LastOutputSeconds);
       if (sensor)
       {
         dicraster_vtk::ApplySensorModel(*sensor, frame, c, result.image);
@@ -492,15 +525,18 @@ int vtkDICRasterFilter::RequestData(
     return 0;
   }
 
-  const int cameraCount = static_cast<int>(prepared.Cameras.size());
-  const std::vector<std::string>& names = prepared.Names;
-  // Filled only now, so that a failure above never leaves a half-filled output.
-  output->SetNumberOfBlocks(static_cast<unsigned int>(cameraCount));
-  for (int c = 0; c < cameraCount; ++c)
   {
-    const auto block = static_cast<unsigned int>(c);
-    output->SetBlock(block, images[block]);
-    output->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), names[block].c_str());
+    const ScopedSeconds timer(this->LastOutputSeconds);
+    const int cameraCount = static_cast<int>(prepared.Cameras.size());
+    const std::vector<std::string>& names = prepared.Names;
+    // Filled only now, so that a failure above never leaves a half-filled output.
+    output->SetNumberOfBlocks(static_cast<unsigned int>(cameraCount));
+    for (int c = 0; c < cameraCount; ++c)
+    {
+      const auto block = static_cast<unsigned int>(c);
+      output->SetBlock(block, images[block]);
+      output->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), names[block].c_str());
+    }
   }
   vtkInformation* inData = input->GetInformation();
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
@@ -554,6 +590,9 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CullBackFaces: " << (this->CullBackFaces ? "On" : "Off") << "\n";
   os << indent << "SkipUnsupportedCells: " << (this->SkipUnsupportedCells ? "On" : "Off") << "\n";
   os << indent << "MemoryBudget: " << this->MemoryBudget << "\n";
+  os << indent << "LastConversionSeconds: " << this->LastConversionSeconds << "\n";
+  os << indent << "LastRenderSeconds: " << this->LastRenderSeconds << "\n";
+  os << indent << "LastOutputSeconds: " << this->LastOutputSeconds << "\n";
   dicraster_vtk::PrintSensorModel(this, os, indent);
   os << indent << "NumberOfCameras: " << this->GetNumberOfCameras() << "\n";
   for (int i = 0; i < this->GetNumberOfCameras(); ++i)

@@ -338,6 +338,20 @@ public:
   vtkGetMacro(EstimatedThreads, int);
   ///@}
 
+  ///@{
+  /**
+   * Where the last RequestData spent its time (seconds of steady_clock wall time): converting
+   * the cameras, settings, mesh and texture into Core's types; rendering in Core (each rendered
+   * camera's Renderer, built when needed, and its render, summed over the cameras); and making
+   * the output images (the sensor model and the copy into vtkImageData with the truth arrays).
+   * The rest of an Update() is the pipeline's own. All 0 before the first update; a failed
+   * update keeps what it measured before it stopped.
+   */
+  vtkGetMacro(LastConversionSeconds, double);
+  vtkGetMacro(LastRenderSeconds, double);
+  vtkGetMacro(LastOutputSeconds, double);
+  ///@}
+
   /**
    * Accounts for the cameras' modification times.
    */
@@ -386,6 +400,9 @@ protected:
   vtkTypeInt64 EstimatedFramesMemory = 0;
   vtkTypeInt64 EstimatedPerThreadMemory = 0;
   int EstimatedThreads = 0;
+  double LastConversionSeconds = 0.0;
+  double LastRenderSeconds = 0.0;
+  double LastOutputSeconds = 0.0;
 
 private:
   vtkDICRasterFilter(const vtkDICRasterFilter&) = delete;
