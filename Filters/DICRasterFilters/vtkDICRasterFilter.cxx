@@ -17,6 +17,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkWeakPointer.h"
 
 #include <dicraster/render.hpp>
 
@@ -48,6 +49,26 @@ struct vtkDICRasterFilter::Internals
   // fixture beside the deforming specimen) is prepared once and reused (Core's GeometryCache
   // recognises them by content; the scene is converted anew every RequestData).
   std::vector<dicraster::GeometryCache> Geometry;
+
+  // The texture as Core has it, kept while the image on port 1 is the same object, unmodified
+  // (GetMTime), and its texels are those of the same kernel: converting a 1024^2 texture (and
+  // checking every texel) took 20 ms of every update, and a kept texture is the same shared_ptr
+  // in every scene, which GeometryCache compares by address before comparing texels. The weak
+  // pointer cannot mistake a new image at a freed one's address for it.
+  vtkWeakPointer<vtkImageData> TextureSource;
+  vtkMTimeType TextureSourceTime = 0;
+  std::optional<dicraster::TextureKernel> TexturePrefilter;
+  std::shared_ptr<const dicraster::Texture> Texture;
+
+  // The kept texture of `image` for `kernel`, converted anew when either changed. Throws Core's
+  // InputError (and keeps nothing) when the image is not a usable texture.
+  std::shared_ptr<const dicraster::Texture> KeptTexture(
+    vtkImageData* image, dicraster::TextureKernel kernel);
+  void ReleaseTexture()
+  {
+    this->Texture.reset();
+    this->TextureSource = nullptr;
+  }
 
   // Converts the cameras, settings, mesh and texture. Returns false after reporting the error
   // with vtkErrorMacro; Core's InputError (from the texture) propagates to the caller.
@@ -294,7 +315,11 @@ bool vtkDICRasterFilter::Internals::Prepare(
         "(SetInputConnection(1, ...) or SetInputData(1, image)).");
       return false;
     }
-    conversion.Texture = dicraster_vtk::ToCoreTexture(textureImage, conversion.Kernel);
+    conversion.Texture = self->Internal->KeptTexture(textureImage, conversion.Kernel);
+  }
+  else
+  {
+    self->Internal->ReleaseTexture(); // no scene uses it: its memory is not counted or needed
   }
 
   dicraster_vtk::ConvertedScene& scene = out.Scene;
@@ -330,6 +355,29 @@ bool vtkDICRasterFilter::Internals::Prepare(
     return false;
   }
   return true;
+}
+
+std::shared_ptr<const dicraster::Texture> vtkDICRasterFilter::Internals::KeptTexture(
+  vtkImageData* image, dicraster::TextureKernel kernel)
+{
+  // Only the B-splines change the texels (into their prefiltered coefficients); the other kernels
+  // sample the same conversion.
+  const bool bspline = kernel == dicraster::TextureKernel::CubicBSpline ||
+    kernel == dicraster::TextureKernel::QuinticBSpline;
+  const std::optional<dicraster::TextureKernel> prefilter =
+    bspline ? std::optional(kernel) : std::nullopt;
+  const vtkMTimeType time = image->GetMTime();
+  if (this->Texture && this->TextureSource.GetPointer() == image &&
+    this->TextureSourceTime == time && this->TexturePrefilter == prefilter)
+  {
+    return this->Texture;
+  }
+  this->ReleaseTexture(); // before converting: the old texels need not coexist with the new
+  this->Texture = dicraster_vtk::ToCoreTexture(image, kernel);
+  this->TextureSource = image;
+  this->TextureSourceTime = time;
+  this->TexturePrefilter = prefilter;
+  return this->Texture;
 }
 
 dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared& prepared) const

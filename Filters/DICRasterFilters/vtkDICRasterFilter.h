@@ -15,6 +15,9 @@
  * components of any scalar type, rendered in the image's own units (0-255 for 8-bit). Texture
  * coordinates follow VTK/OpenGL: (0, 0) is the texture's first point (its lower-left corner when
  * displayed), s along x, t along y, texel (i, j) centred at ((i + 1/2) / w, (j + 1/2) / h).
+ * The filter converts the texture once and keeps it while the image (the same object) is not
+ * modified: texels changed in place must be followed by Modified() on their array or the image,
+ * as VTK's pipeline requires anyway.
  *
  * Deformation: the points are the reference configuration and the point-data array
  * DisplacementArrayName (3 components) the displacement of the current time step; without a name

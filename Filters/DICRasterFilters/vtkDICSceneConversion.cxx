@@ -1,7 +1,9 @@
 #include "vtkDICSceneConversion.h"
 
+#include "vtkArrayDispatch.h"
 #include "vtkCellType.h"
 #include "vtkDataArray.h"
+#include "vtkDataArrayRange.h"
 #include "vtkDataSet.h"
 #include "vtkGenericCell.h"
 #include "vtkIdList.h"
@@ -285,6 +287,18 @@ bool Finite(const double* v, int n)
 {
   return std::all_of(v, v + n, [](double x) { return std::isfinite(x); });
 }
+
+// Every value of an array as doubles, in memory order. Dispatched to the array's own value type
+// so that a 1024^2 texture is a typed loop, not a million virtual GetTuple calls.
+struct CopyValues
+{
+  template <class Array>
+  void operator()(Array* array, double* out) const
+  {
+    const auto values = vtk::DataArrayValueRange(array);
+    std::copy(values.begin(), values.end(), out);
+  }
+};
 }
 
 bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
@@ -537,8 +551,8 @@ std::shared_ptr<const dicraster::Texture> ToCoreTexture(
   }
   const vtkIdType n = scalars->GetNumberOfTuples();
   std::vector<double> texels(static_cast<std::size_t>(n) * channels);
-  for (vtkIdType i = 0; i < n; ++i)
-    scalars->GetTuple(i, texels.data() + i * channels);
+  if (!vtkArrayDispatch::Dispatch::Execute(scalars, CopyValues{}, texels.data()))
+    CopyValues{}(scalars, texels.data()); // an array type outside the dispatch list
   dicraster::Texture texture(dims[0], dims[1], channels, std::move(texels));
   // B-splines approximate their control points; prefiltering makes them interpolate the texels,
   // so that every kernel shows the texture's own values at texel centres.
