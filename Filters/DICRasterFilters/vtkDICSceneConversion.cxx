@@ -377,12 +377,27 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
   };
 
   const vtkIdType cells = leaf->GetNumberOfCells();
+  const vtkIdType points = leaf->GetNumberOfPoints();
   for (vtkIdType c = 0; c < cells; ++c)
   {
     const int type = leaf->GetCellType(c);
     vtkIdType npts = 0;
     const vtkIdType* pts = nullptr;
     leaf->GetCellPoints(c, npts, pts, scratch);
+    // VTK takes any ids into a cell array (vtkUnstructuredGrid::SetCells checks none), and every
+    // id below indexes the leaf's points and point arrays: one outside them is an error, whether
+    // or not the cell would be rendered.
+    for (vtkIdType i = 0; i < npts; ++i)
+    {
+      if (pts[i] < 0 || pts[i] >= points)
+      {
+        std::ostringstream os;
+        os << "cell " << c << " of " << leafName << " uses point id " << pts[i] << ", but "
+           << leafName << " has " << points << " points";
+        error = os.str();
+        return false;
+      }
+    }
     if (const auto element = SurfaceElement(type, npts))
     {
       Group& g = groups[static_cast<int>(*element)];
@@ -441,7 +456,7 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
   }
 
   // One Core mesh per element type, holding only the points its elements use.
-  std::vector<vtkIdType> local(static_cast<std::size_t>(leaf->GetNumberOfPoints()), -1);
+  std::vector<vtkIdType> local(static_cast<std::size_t>(points), -1);
   for (int k = 0; k < 5; ++k)
   {
     Group& g = groups[k];

@@ -237,6 +237,25 @@ def test_connectivity_and_uv_changed_equal_a_fresh_filter():
         assert_differs(a, b)
 
 
+@pytest.mark.parametrize("bad", [4, 7, -1, 2**40])
+def test_bad_connectivity_after_a_good_update_is_still_an_error(bad):
+    """VTK accepts any id in a cell array; the filter must refuse one that is not a point (it
+    indexed past its arrays: a garbage message for 7, a crash for 2^40)."""
+    mesh = textured_quad(*QUAD)
+    f = textured_filter(mesh, texture(speckle(8)))
+    good = render(f)
+    cells = dm.vtkCellArray()
+    cells.InsertNextCell(4, [0, 1, 2, bad])
+    mesh.SetCells(dm.VTK_QUAD, cells)
+    mesh.Modified()
+    run_expecting_error(f, f"cell 0 of the input uses point id {bad}, but the input has 4 points")
+    cells = dm.vtkCellArray()
+    cells.InsertNextCell(4, [0, 1, 2, 3])
+    mesh.SetCells(dm.VTK_QUAD, cells)
+    mesh.Modified()
+    assert_same(render(f), good)
+
+
 # ---------------------------------------------------------------------------------------------
 # The kept renderers
 
