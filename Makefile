@@ -45,8 +45,30 @@ demo: build
 BENCH_ARGS ?= --frames 16 --dic-runs 3 --compare-riley --riley-venv $(BUILD_DIR)/riley-venv \
               --out $(BUILD_DIR)/bench-out --json $(BUILD_DIR)/bench.json
 
+# Then the ratio tables (Benchmarks 1 and 3 against riley-raster, and the roofline) once more on
+# every narrower SIMD target this machine has (`dicraster-bench --list-targets`; Highway's dispatch
+# restricted with --target), so that an AVX-512 machine also measures what AVX2 and SSE4 ones run.
+BENCH_TARGET_ARGS ?= --benchmark 1 --benchmark 3 --benchmark roofline --compare-riley \
+                     --riley-venv $(BUILD_DIR)/riley-venv --out $(BUILD_DIR)/bench-out
+
 bench: build
 	$(BUILD_DIR)/bin/dicraster-bench $(BENCH_ARGS)
+	. $(BUILD_DIR)/env.sh && /usr/bin/python3 Testing/Bench/bench_filter.py $(BENCH_FILTER_ARGS)
+	@best=""; for t in $$($(BUILD_DIR)/bin/dicraster-bench --list-targets); do \
+	  if [ "$$t" = scalar ]; then continue; fi; \
+	  if [ -z "$$best" ]; then best=$$t; continue; fi; \
+	  echo; echo "=== dicraster-bench --target $$t ==="; \
+	  $(BUILD_DIR)/bin/dicraster-bench --target $$t $(BENCH_TARGET_ARGS) \
+	    --json $(BUILD_DIR)/bench-$$t.json || exit 1; \
+	done
+
+# After dicraster-bench, `make bench` runs Testing/Bench/bench_filter.py (Testing/Bench/README.md,
+# "Product path (vtkDICRasterFilter)"): Benchmarks 1, 3 and 4 through vtkDICRasterFilter under
+# /usr/bin/python3 and then pvbatch, on the scenes dicraster-bench has just exported for riley,
+# the time split into input conversion, render and output, each case against riley-raster in the
+# same run. About 8 minutes on the shared 2-core machine (BENCH_FILTER_ARGS="... --quick": about 3).
+BENCH_FILTER_ARGS ?= --interpreter both --build $(BUILD_DIR) --riley-venv $(BUILD_DIR)/riley-venv \
+                     --scenes $(BUILD_DIR)/bench-out/riley --json $(BUILD_DIR)/bench-filter.json
 
 # `make bench-mpi` (Testing/Bench/README.md, "MPI scale-out"): the plate with a hole rendered
 # over 1, 2, 4 and 8 MPI ranks (oversubscribed on 2 cores), per-rank busy and waiting time, the

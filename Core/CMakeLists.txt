@@ -36,7 +36,10 @@ target_include_directories(DICRasterCore PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(DICRasterCore PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(DICRasterCore PUBLIC Eigen3::Eigen PRIVATE TBB::tbb hwy::hwy)
-target_compile_options(DICRasterCore PRIVATE -Wall -Wextra)
+# -ffp-contract=off: a * b + c is two roundings in every kernel unless it says MulAdd. GCC would
+# otherwise fuse them where the target has FMA (AVX2, AVX-512) and not where it has none (SSE4,
+# the scalar reference), so the same kernel would give other bits on an SSE4 machine.
+target_compile_options(DICRasterCore PRIVATE -Wall -Wextra -ffp-contract=off)
 set_target_properties(DICRasterCore PROPERTIES OUTPUT_NAME dicraster_core)
 
 install(TARGETS DICRasterCore LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

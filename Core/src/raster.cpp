@@ -16,20 +16,20 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void resetScratch(TileScratch& s, int channels, int S, double background) {
-    const std::size_t count = s.samples.valid.size();
+    const std::size_t count = s.samples.valid.size(), padded = count + kLanePad;  // kLanePad: sensor.hpp
     if (s.depth_test)
-        s.depth.assign(count, kInf);
+        s.depth.assign(padded, kInf);
     else if (s.keep_depth)
-        s.depth.resize(count);  // read (truth) only where a winner wrote it
-    s.winner.assign(count, -1);
-    s.xi.resize(count);   // read only where a winner wrote them
-    s.eta.resize(count);
+        s.depth.resize(padded);  // read (truth) only where a winner wrote it
+    s.winner.assign(padded, -1);
+    s.xi.resize(padded);   // read only where a winner wrote them
+    s.eta.resize(padded);
     // At S = 1 the resolve takes the background where no element won a sample (resolveSingle);
     // above, it averages every sub-sample of a covered pixel, the background ones included.
     if (S == 1)
-        s.value.resize(count * channels);
+        s.value.resize(count * channels + kLanePad);
     else
-        s.value.assign(count * channels, background);
+        s.value.assign(count * channels + kLanePad, background);
     s.batch.reserve(count);
 }
 

@@ -15,14 +15,17 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <utility>
 
 namespace dicraster {
 
@@ -78,6 +81,41 @@ struct Renderer::Impl {
     // Where a distorted camera's valid sensor points lie in ideal raster space: elements that reach
     // the camera plane are clipped to it.
     std::optional<detail::Box2> ideal_sensor;
+    // The raster loop's tile buffers, one set per worker thread, kept from render to render so that
+    // a frame does not allocate and fault them in again. Concurrent renders through this renderer
+    // (renderFrames) share them safely: a worker uses its set for one whole tile, and rasterTile
+    // never waits on other tasks, so no other tile runs on that thread in between.
+    mutable tbb::enumerable_thread_specific<detail::TileScratch> scratch;
+    // Images handed back by recycle(), reused by the next renders of their size.
+    mutable std::mutex spare_mutex;
+    mutable std::vector<Image> spare;
+
+    // An image of this camera's size for `channels` and `truth`: a recycled one when it fits.
+    Image takeImage(int channels, bool truth) const {
+        Image image;
+        {
+            const std::lock_guard lock(spare_mutex);
+            const auto fits = std::find_if(spare.begin(), spare.end(), [&](const Image& s) {
+                return s.channels == channels && s.depth.empty() == !truth;
+            });
+            if (fits != spare.end()) {
+                image = std::move(*fits);
+                spare.erase(fits);
+            }
+        }
+        image.width = camera.width();
+        image.height = camera.height();
+        image.channels = channels;
+        const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
+        image.values.resize(pixels * channels);
+        if (truth) {
+            image.depth.resize(pixels);
+            image.mesh_id.resize(pixels);
+            image.element_id.resize(pixels);
+            image.parent.resize(2 * pixels);
+        }
+        return image;
+    }
 
     Impl(Camera c, RenderOptions o)
         : camera(std::move(c)),
@@ -104,6 +142,14 @@ Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 const Camera& Renderer::camera() const { return impl_->camera; }
+
+void Renderer::recycle(Image&& image) const {
+    constexpr std::size_t kKept = 2;
+    const std::size_t pixels = static_cast<std::size_t>(impl_->camera.width()) * impl_->camera.height();
+    if (image.values.size() != pixels * static_cast<std::size_t>(image.channels)) return;  // not this camera's
+    const std::lock_guard lock(impl_->spare_mutex);
+    if (impl_->spare.size() < kKept) impl_->spare.push_back(std::move(image));
+}
 const RenderOptions& Renderer::options() const { return impl_->options; }
 
 RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress) const {
@@ -144,18 +190,8 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
     const RenderOptions& opt = im.options;
     RenderResult result;
     RenderReport& report = result.report;
+    result.image = im.takeImage(scene.channels(), opt.truth);
     Image& image = result.image;
-    image.width = im.camera.width();
-    image.height = im.camera.height();
-    image.channels = scene.channels();
-    const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
-    image.values.resize(pixels * image.channels);
-    if (opt.truth) {
-        image.depth.resize(pixels);
-        image.mesh_id.resize(pixels);
-        image.element_id.resize(pixels);
-        image.parent.resize(2 * pixels);
-    }
 
     const auto t0 = clock::now();
     const detail::PreparedScene prepared =
@@ -186,7 +222,7 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
     const int tiles = im.grid.tileCount();
     std::vector<std::uint8_t> is_active(tiles, 0);
     for (int t : bins.active) is_active[t] = 1;
-    tbb::enumerable_thread_specific<detail::TileScratch> scratch;
+    tbb::enumerable_thread_specific<detail::TileCounters> counters;
     std::atomic<bool> cancelled{false};
     std::atomic<int> done{0};
     const auto caller = std::this_thread::get_id();
@@ -195,9 +231,14 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
         for (int t = range.begin(); t != range.end(); ++t) {
             if (cancelled.load(std::memory_order_relaxed)) return;
-            if (is_active[t])
-                detail::rasterTile(ctx, t, scratch.local(), image);
-            else
+            if (is_active[t]) {
+                detail::TileScratch& s = im.scratch.local();
+                s.counters = {};
+                detail::rasterTile(ctx, t, s, image);
+                detail::TileCounters& c = counters.local();
+                c.samples_tested += s.counters.samples_tested;
+                c.newton_failures += s.counters.newton_failures;
+            } else
                 detail::fillBackground(ctx, t, image);
             const int finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
             if (progress && std::this_thread::get_id() == caller &&
@@ -206,9 +247,9 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
         }
     });
     if (cancelled.load()) throw Cancelled();
-    for (const auto& s : scratch) {
-        report.samples_tested += s.counters.samples_tested;
-        report.newton_failures += s.counters.newton_failures;
+    for (const auto& c : counters) {
+        report.samples_tested += c.samples_tested;
+        report.newton_failures += c.newton_failures;
     }
     const auto t2 = clock::now();
     report.geometry_seconds = std::chrono::duration<double>(t1 - t0).count();
@@ -294,6 +335,8 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
                         const int cams = static_cast<int>(renderers.size());
                         try {
                             sink(done.first / cams, done.first % cams, std::move(done.second));
+                            // A sink that saved the image and left it here: its memory serves a later job.
+                            renderers[static_cast<std::size_t>(done.first % cams)].recycle(std::move(done.second.image));
                         } catch (...) {
                             fail();
                         }
@@ -377,6 +420,35 @@ std::vector<std::string> simdTargets() {
     std::vector<std::string> names;
     for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
     return names;
+}
+
+std::string activeSimdTarget() {
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    return targets.empty() ? std::string("none") : std::string(hwy::TargetName(targets.front()));
+}
+
+void restrictSimdTarget(const std::string& name) {
+    hwy::SetSupportedTargetsForTest(0);  // the machine's own set, against which `name` is checked
+    if (name.empty()) return;
+    std::string key;
+    for (char c : name) key += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    // Highway's bits: a smaller bit is a wider (better) target; the restriction keeps `name` and
+    // every target above its bit (the narrower ones, which dispatch falls back to).
+    const std::pair<const char*, std::int64_t> known[] = {{"avx3", HWY_AVX3}, {"avx512", HWY_AVX3},
+                                                          {"avx2", HWY_AVX2}, {"sse4", HWY_SSE4}};
+    const auto it = std::find_if(std::begin(known), std::end(known), [&](const auto& k) { return key == k.first; });
+    if (it == std::end(known))
+        throw InputError("unknown SIMD target '" + name + "' (known: avx3, avx2, sse4)");
+    const std::int64_t bit = it->second;
+    const std::int64_t available = hwy::SupportedTargets() & HWY_TARGETS;
+    if (!(available & bit)) {
+        std::string have;
+        for (const auto& t : simdTargets()) have += (have.empty() ? "" : ", ") + t;
+        throw InputError("SIMD target '" + name + "' is not available on this machine or in this build (it has: " +
+                         have + ")");
+    }
+    // Keep `bit` and every narrower target (larger bits); drop the wider ones (smaller bits).
+    hwy::SetSupportedTargetsForTest(available & ~(bit - 1));
 }
 
 }  // namespace dicraster

@@ -72,7 +72,8 @@ void mapTileSamples(const Camera& camera, const TileGrid& grid, int tile, TileSa
     out.nx = (x1 - x0) * S;
     out.ny = (y1 - y0) * S;
     const std::size_t count = static_cast<std::size_t>(out.nx) * out.ny;
-    out.qx.resize(count), out.qy.resize(count), out.xn.resize(count), out.yn.resize(count);
+    const std::size_t padded = count + kLanePad;
+    out.qx.resize(padded), out.qy.resize(padded), out.xn.resize(padded), out.yn.resize(padded);
     out.valid.resize(count);
     out.invalid = 0;
     const auto& K = camera.intrinsics();

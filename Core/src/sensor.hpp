@@ -29,6 +29,13 @@ struct TileGrid {
 
 // Ideal raster (q) and normalised (x_n) coordinates of every sub-sample of one tile, and whether
 // the inverse camera chain succeeded there. Row-major over the tile's sub-samples.
+// Entries past the end of every per-sample tile buffer (TileSamples' positions, TileScratch's
+// depth, winner, parent coordinates and values). The SIMD row kernels load and store whole vectors
+// (at most 8 doubles, AVX-512) instead of masked ones, whose stores AVX2 cores, AMD's above all,
+// run far slower: a row's last vector reads the next row's entries, or this padding, and writes
+// back what it read where no lane is taken.
+inline constexpr std::size_t kLanePad = 8;
+
 struct TileSamples {
     int gx0 = 0, gy0 = 0;  // global index of the first sub-sample
     int nx = 0, ny = 0;    // sub-samples per row / column

@@ -19,7 +19,7 @@ int benchmarkAblation(const Options& o) {
     const Camera cam = paperCamera(Camera::lookAt(Vec3(0.3, -0.2, -distance), Vec3::Zero(), Vec3(0, -1, 0)));
     const auto tex = speckle(1024, 3);
     std::printf("\nBenchmark 3: hull/SIMD ablation, ~2000-element sphere filling %dx%d, Catmull-Rom LUT-lerp, SS=1, "
-                "%d thread(s), %d runs\n", W, H, o.threads, o.runs);
+                "%d thread(s), %d runs [%s]\n", W, H, o.threads, o.runs, machineTag(true).c_str());
     std::printf("%-6s %6s %-13s %-7s %16s %16s %16s %14s %10s\n", "elem", "elems", "bounds", "kernel", "end-to-end [ms]",
                 "geometry [ms]", "raster [ms]", "raster MPx/s", "max diff");
     for (ElementType type : kAllElements) {
@@ -37,6 +37,7 @@ int benchmarkAblation(const Options& o) {
                 RenderResult last;
                 for (int r = 0; r < o.runs; ++r) {
                     const auto t0 = std::chrono::steady_clock::now();
+                    renderer.recycle(std::move(last.image));  // its memory serves the next frame
                     last = renderer.render(scene);
                     total.push_back(seconds(t0));
                     geometry.push_back(last.report.geometry_seconds);

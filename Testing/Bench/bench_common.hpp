@@ -52,6 +52,7 @@ struct Options {
     std::string riley_venv = "build/riley-venv";
     std::string riley_script;            // default: the source tree's riley/riley_bench.py
     int riley_runs = 0;                  // 0: same as runs
+    std::string target;                  // --target: Highway's dispatch restricted to it (empty: the best)
 };
 
 // One measured row, for --json (bench_report.cpp). median/mad in seconds of the timed quantity
@@ -67,6 +68,9 @@ void record(Row row);
 const std::vector<Row>& recorded();
 std::string cpuModel();
 int coreCount();
+// "<CPU model>, <kernels>": the processor and the kernels a table's rows ran on (the SIMD target
+// Highway dispatches to, or the scalar reference), printed in every table's header.
+std::string machineTag(bool simd);
 bool writeJson(const std::string& path, const std::string& command);
 
 // --compare-riley (bench_riley.cpp): each benchmark exports the scene it timed, with our image

@@ -151,9 +151,9 @@ int benchmarkDic(const Options& o) {
     const double mpx = static_cast<double>(frames) * cams * kW * kH / 1e6;
     const int images = frames * cams;
     std::printf("\nBenchmark 4: DIC UQ thread scaling, stereo %dx%d (3.45 um, 50 mm, %g mm, %g deg), SS=2, quad8 plate "
-                "with a hole, %lld elements, Catmull-Rom direct, %d frames x %d cameras = %.0f MPx, %d run(s) each, %s kernels\n",
+                "with a hole, %lld elements, Catmull-Rom direct, %d frames x %d cameras = %.0f MPx, %d run(s) each [%s]\n",
                 kW, kH, kStandoff, kStereoDeg, static_cast<long long>(scene.meshes[0].elementCount()), frames, cams, mpx,
-                o.dic_runs, o.simd ? "SIMD" : "scalar");
+                o.dic_runs, machineTag(o.simd).c_str());
 
     std::vector<Result> results;
     for (const std::string mode : {"memory", "disk"}) {

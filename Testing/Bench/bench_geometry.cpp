@@ -17,8 +17,8 @@ int benchmarkGeometry(const Options& o) {
     // seen from the camera, so the normals face it).
     const double hx = (W / 2.0 + 2.0) / f, hy = (H / 2.0 + 2.0) / f;
     auto place = [&](double s, double t) { return Vec3(-hx + 2 * hx * s, hy - 2 * hy * t, 1.0); };
-    std::printf("\nBenchmark 2: geometry preparation, ~1e5 elements filling %dx%d, SS=1, %d thread(s), %d runs\n", W,
-                H, o.threads, o.runs);
+    std::printf("\nBenchmark 2: geometry preparation, ~1e5 elements filling %dx%d, SS=1, %d thread(s), %d runs [%s]\n", W,
+                H, o.threads, o.runs, machineTag(o.simd).c_str());
     std::printf("%-6s %8s %8s %16s %16s %14s %14s %10s\n", "elem", "nodes", "elements", "end-to-end [ms]",
                 "geometry [ms]", "MNodes/s", "MElem/s", "uncovered");
     for (ElementType type : kAllElements) {
@@ -34,6 +34,7 @@ int benchmarkGeometry(const Options& o) {
         RenderResult last;
         for (int r = 0; r < o.runs; ++r) {
             const auto t0 = std::chrono::steady_clock::now();
+            renderer.recycle(std::move(last.image));  // its memory serves the next frame
             last = renderer.render(scene);
             total.push_back(seconds(t0));
             geometry.push_back(last.report.geometry_seconds);

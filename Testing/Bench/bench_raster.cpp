@@ -87,8 +87,8 @@ int benchmarkRaster(const Options& o) {
     const auto tex = speckle(1024, 1);
     const double D = 1.0;
 
-    std::printf("\nBenchmark 1: raster loop, %dx%d, SS=1, %d thread(s), %s kernels, %d runs (median +- MAD)\n", W, H, o.threads,
-                o.simd ? "SIMD" : "scalar", o.runs);
+    std::printf("\nBenchmark 1: raster loop, %dx%d, SS=1, %d thread(s), %d runs (median +- MAD) [%s]\n", W, H, o.threads,
+                o.runs, machineTag(o.simd).c_str());
     std::printf("%-6s %-22s %16s %16s %18s %12s\n", "elem", "shader", "end-to-end [ms]", "raster [ms]",
                 "raster [MPx/s]", "max err");
     for (ElementType type : kAllElements) {
@@ -106,6 +106,7 @@ int benchmarkRaster(const Options& o) {
                     RenderResult tested;
                     if (o.depth_ablation && r % 2 == 0) tested = always.render(scene);
                     const auto t0 = std::chrono::steady_clock::now();
+                    renderer.recycle(std::move(last.image));  // its memory serves the next frame
                     last = renderer.render(scene);
                     total.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
                     raster.push_back(last.report.raster_seconds);

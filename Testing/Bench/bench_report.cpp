@@ -58,6 +58,10 @@ std::string cpuModel() {
 
 int coreCount() { return static_cast<int>(std::thread::hardware_concurrency()); }
 
+std::string machineTag(bool simd) {
+    return cpuModel() + ", " + (simd ? "SIMD " + activeSimdTarget() : std::string("scalar reference kernels"));
+}
+
 bool writeJson(const std::string& path, const std::string& command) {
     std::ostringstream o;
     const std::time_t now = std::time(nullptr);
@@ -65,7 +69,7 @@ bool writeJson(const std::string& path, const std::string& command) {
     std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
     o << "{\n  \"tool\": \"dicraster-bench\",\n  \"command\": " << escaped(command) << ",\n  \"date\": \"" << date
       << "\",\n  \"machine\": {\"cpu\": " << escaped(cpuModel()) << ", \"cores\": " << coreCount()
-      << ", \"simd_targets\": [";
+      << ", \"active_simd_target\": " << escaped(activeSimdTarget()) << ", \"simd_targets\": [";
     const auto targets = simdTargets();
     for (std::size_t i = 0; i < targets.size(); ++i) o << (i ? ", " : "") << escaped(targets[i]);
     o << "]},\n  \"rows\": [\n";

@@ -185,7 +185,8 @@ void exportForRiley(const Options& o, const std::string& case_name, const std::s
 }
 
 int runRileyComparison(const Options& o) {
-    std::printf("\nComparison with riley-raster (the reference renderer), same scenes, same run, 1 thread\n");
+    std::printf("\nComparison with riley-raster (the reference renderer), same scenes, same run, 1 thread [ours: %s]\n",
+                machineTag(o.simd).c_str());
     if (!fs::exists(rileyPython(o))) {
         std::printf("  note: no virtual environment with riley-raster at %s: skipped. Create it with\n"
                     "    /usr/bin/python3 -m venv %s && %s/bin/pip install riley-raster\n"

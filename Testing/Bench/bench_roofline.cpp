@@ -12,7 +12,9 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 
 namespace dicraster::bench {
 int benchmarkRaster(const Options& o);
@@ -186,7 +188,14 @@ int benchmarkRoofline(const Options& o) {
                 "L2", l2);
     record({.benchmark = "roofline", .config = "triad DRAM", .timed = "microbenchmark", .extra = {{"gb_per_s", dram}}});
     record({.benchmark = "roofline", .config = "triad L2", .timed = "microbenchmark", .extra = {{"gb_per_s", l2}}});
-    const double peak = peaks.back().gflops;
+    // The peak of the instruction set the kernels dispatch to (--target): AVX-512's for AVX3, AVX2's
+    // for AVX2; SSE4 has no FMA, and its two-lane multiply and add reach about the scalar FMA rate.
+    const std::string target = activeSimdTarget();
+    const char* roof = target.rfind("AVX3", 0) == 0 ? "AVX-512 FMA" : target == "AVX2" ? "AVX2 FMA" : "scalar FMA";
+    if (!o.simd) roof = "scalar FMA";
+    const auto chosen = std::find_if(peaks.begin(), peaks.end(), [&](const Peak& p) { return !std::strcmp(p.name, roof); });
+    const Peak& roof_peak = chosen != peaks.end() ? *chosen : peaks.back();
+    const double peak = roof_peak.gflops;
 
     bool have_b1 = false;
     for (const Row& r : recorded()) have_b1 |= r.benchmark == "1";
@@ -199,7 +208,8 @@ int benchmarkRoofline(const Options& o) {
     // winner) and the texture window (uv in 0.4-0.6 magnifies ~200 texels over 1600 pixels) stay
     // in L1/L2.
     const double dram_bytes = 8.0;
-    std::printf("\nKernel model per sample and Benchmark 1's measured rate (raster loop, 1 thread, SIMD build)\n");
+    std::printf("\nKernel model per sample and Benchmark 1's measured rate (raster loop, 1 thread) [%s]\n",
+                machineTag(true).c_str());
     std::printf("%-34s %6s %7s %8s %11s %12s %13s %6s %9s\n", "kernel", "flops", "DRAM B", "cache B", "meas MPx/s",
                 "meas GFLOP/s", "bound GFLOP/s", "limit", "of bound");
     auto line = [&](const std::string& name, double flops, double cache_bytes, double mpx, double bound_bytes,
@@ -262,10 +272,10 @@ int benchmarkRoofline(const Options& o) {
                 .extra = {{"flops_per_sample", cr_flops}, {"cache_bytes_per_sample", 128.0}, {"gflops", achieved},
                           {"bound_gflops", bound}}});
     }
-    std::printf("bound = min(AVX-512 peak %.1f GFLOP/s, flops/byte x bandwidth): DRAM %.1f GB/s for the kernels "
+    std::printf("bound = min(%s peak %.1f GFLOP/s, flops/byte x bandwidth): DRAM %.1f GB/s for the kernels "
                 "(8 B/sample: the f64 image, streamed), L2 %.1f GB/s for the texture stencil (128 B/sample). Ridge point: %.1f "
                 "flop/B (DRAM), %.1f flop/B (L2); limit names the roof that binds.\n",
-                peak, dram, l2, peak / dram, peak / l2);
+                roof_peak.name, peak, dram, l2, peak / dram, peak / l2);
     return 0;
 }
 

@@ -59,9 +59,9 @@ int benchmarkStatic(const Options& o) {
     const Scene scene{{fixture, specimen}};
     const RenderOptions opt = benchOptions(o);
     std::printf("\nBenchmark static: a static %lld-element quad8 fixture and a %lld-element animated specimen, "
-                "%dx%d, SS=1, %d frame(s), %d thread(s), %d runs\n",
+                "%dx%d, SS=1, %d frame(s), %d thread(s), %d runs [%s]\n",
                 static_cast<long long>(fixture.elementCount()), static_cast<long long>(specimen.elementCount()),
-                kSensorWidth, kSensorHeight, frames, o.threads, o.runs);
+                kSensorWidth, kSensorHeight, frames, o.threads, o.runs, machineTag(o.simd).c_str());
 
     auto shared = [&] {
         Sequence s;

@@ -11,8 +11,11 @@
 //                         frame (bench_static.cpp); not in the default set
 //   --compare-riley       Benchmarks 1 and 3 also rendered by riley-raster in the same run
 //   --json FILE           every row, with the machine, as JSON
+//   --target T            Highway's dispatch restricted to avx3, avx2 or sse4 (or the scalar
+//                         reference kernels): an AVX-512 machine measures what an AVX2 one runs
 #include "bench_common.hpp"
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -33,6 +36,7 @@ namespace {
 
 const char* kUsage =
     "usage: %s [--benchmark 1|2|3|4|roofline|accuracy|static]... [--runs N] [--threads N] [--scalar]\n"
+    "          [--target avx3|avx2|sse4|scalar] [--list-targets]\n"
     "          [--depth-ablation]\n"
     "          [--element tri3|tri6|quad4|quad8|quad9] [--shader nodal|crdirect|crlutlerp] [--json FILE] [--out DIR]\n"
     "          [--frames N] [--dic-runs N] [--threads-list 1,2,4] [--format bmp|png] [--keep-images]\n"
@@ -52,12 +56,26 @@ std::vector<int> parseList(const char* s) {
 
 }  // namespace
 
+// The --target values this machine can run: the SIMD targets Highway has of avx3, avx2 and sse4
+// (in its names AVX3, AVX2, SSE4), then the scalar reference kernels.
+static std::vector<std::string> benchTargets() {
+    std::vector<std::string> out;
+    for (const auto& t : dicraster::simdTargets()) {
+        std::string key;
+        for (char c : t) key += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (key == "avx3" || key == "avx2" || key == "sse4") out.push_back(key);
+    }
+    out.push_back("scalar");
+    return out;
+}
+
 int main(int argc, char** argv) {
     using namespace dicraster::bench;
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they are measured, also in a log
     Options o;
     std::set<std::string> which;
     std::string json;
+    bool list_targets = false;
     std::string command = argv[0];
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
     for (int i = 1; i < argc; ++i) {
@@ -67,6 +85,8 @@ int main(int argc, char** argv) {
         if (!std::strcmp(a, "--runs") && (v = next())) o.runs = std::max(1, std::atoi(v));
         else if (!std::strcmp(a, "--threads") && (v = next())) o.threads = std::max(0, std::atoi(v));
         else if (!std::strcmp(a, "--scalar")) o.simd = false;
+        else if (!std::strcmp(a, "--target") && (v = next())) o.target = v;
+        else if (!std::strcmp(a, "--list-targets")) list_targets = true;
         else if (!std::strcmp(a, "--depth-ablation")) o.depth_ablation = true;
         else if (!std::strcmp(a, "--element") && (v = next())) o.element = v;
         else if (!std::strcmp(a, "--shader") && (v = next()) &&
@@ -95,9 +115,24 @@ int main(int argc, char** argv) {
             return 2;
         }
     if (which.empty()) which = {"1", "2", "3", "4", "roofline"};
+    if (list_targets) {  // what --target takes on this machine, widest first (make bench loops over them)
+        for (const auto& t : benchTargets()) std::printf("%s\n", t.c_str());
+        return 0;
+    }
+    if (o.target == "scalar") {
+        o.simd = false;
+    } else if (!o.target.empty()) {
+        try {
+            dicraster::restrictSimdTarget(o.target);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "dicraster-bench: --target: %s\n", e.what());
+            return 2;
+        }
+    }
     std::printf("dicraster-bench on %s (%d logical cores); SIMD targets (best first):", cpuModel().c_str(), coreCount());
     for (const auto& t : dicraster::simdTargets()) std::printf(" %s", t.c_str());
-    std::printf("\n");
+    std::printf("; kernels: %s%s\n", o.simd ? ("SIMD " + dicraster::activeSimdTarget()).c_str() : "scalar reference",
+                o.target.empty() ? "" : (" (--target " + o.target + ")").c_str());
     int rc = 0;
     try {
         if (which.count("1")) rc |= benchmarkRaster(o);

@@ -14,6 +14,7 @@
 #include <memory>
 #include <cmath>
 #include <random>
+#include <string>
 
 namespace dicraster {
 namespace {
@@ -110,15 +111,14 @@ TEST_P(SimdShading, TextureCoordinatesAndTableKernelsAgreeWithScalar) {
     }
 }
 
-// Determinism across SIMD widths: the same bits from the AVX2 and the AVX-512 builds of every
-// kernel (Highway's runtime dispatch, restricted with SetSupportedTargetsForTest), for each element
-// type, nodal and texture shading (direct and LUT-lerp), undistorted and distorted cameras. Every
-// kernel does the same IEEE operations per lane whatever the lane count, and the texture stencil
-// is four lanes wide on both.
-TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
-    const std::int64_t supported = hwy::SupportedTargets();
-    if (!(supported & HWY_AVX3) || !(supported & HWY_AVX2)) GTEST_SKIP() << "needs a CPU with AVX2 and AVX-512";
+// Determinism across SIMD widths: the images of every element type, nodal and texture shading
+// (direct and LUT-lerp), curved and flat sheets, undistorted and distorted cameras, rendered with
+// Highway's dispatch restricted to `wide` and to `narrow` (restrictSimdTarget). `exact(type,
+// shading)` says which cases must agree in every bit; the others within `tolerance` (relative).
+template <class Exact>
+void expectTargetsAgree(const char* wide, const char* narrow, Exact exact, double tolerance) {
     const auto texture = std::make_shared<const Texture>(64, 48, 1, randomValues(64 * 48, 3, 0.0, 255.0));
+    int exact_cases = 0, close_cases = 0;
     for (ElementType type : {ElementType::Tri3, ElementType::Tri6, ElementType::Quad4, ElementType::Quad8,
                              ElementType::Quad9}) {
         for (int shading = 0; shading < 6; ++shading) {  // 3-5: the flat sheets
@@ -137,6 +137,8 @@ TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
                 }
                 scene.meshes.push_back(std::move(mesh));
             }
+            const bool bits = exact(type, shading);
+            (bits ? exact_cases : close_cases) += 1;
             for (const Camera& camera : {frontCamera(160, 120, 150.0),
                                          frontCamera(160, 120, 150.0, Distortion::brownConrady(-0.08, 0.02, 0.0, 0.0))}) {
                 RenderOptions o;
@@ -144,19 +146,62 @@ TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
                 o.subsampling = 2;
                 o.cull_back_faces = false;
                 PixelValues images[2];
+                std::string names[2];
                 for (int k = 0; k < 2; ++k) {
-                    hwy::SetSupportedTargetsForTest(k == 0 ? HWY_AVX3 : HWY_AVX2);
+                    restrictSimdTarget(k == 0 ? wide : narrow);
+                    names[k] = activeSimdTarget();
                     images[k] = Renderer(camera, o).render(scene).image.values;
                 }
-                hwy::SetSupportedTargetsForTest(0);
+                restrictSimdTarget("");
+                ASSERT_NE(names[0], names[1]);
                 ASSERT_EQ(images[0].size(), images[1].size());
-                for (std::size_t p = 0; p < images[0].size(); ++p)
-                    ASSERT_EQ(std::memcmp(&images[0][p], &images[1][p], sizeof(double)), 0)
-                        << "type " << static_cast<int>(type) << " shading " << shading << " pixel " << p << ": "
-                        << images[0][p] << " vs " << images[1][p];
+                int covered = 0;
+                for (std::size_t p = 0; p < images[0].size(); ++p) {
+                    covered += images[0][p] != 0.0;
+                    if (bits)
+                        ASSERT_EQ(std::memcmp(&images[0][p], &images[1][p], sizeof(double)), 0)
+                            << names[0] << " vs " << names[1] << ", type " << static_cast<int>(type) << " shading "
+                            << shading << " pixel " << p << ": " << images[0][p] << " vs " << images[1][p];
+                    else
+                        ASSERT_NEAR(images[0][p], images[1][p], tolerance * (1.0 + std::fabs(images[0][p])))
+                            << names[0] << " vs " << names[1] << ", type " << static_cast<int>(type) << " shading "
+                            << shading << " pixel " << p;
+                }
+                ASSERT_GT(covered, 1000) << "the sheets must fill much of the image";
             }
         }
     }
+    EXPECT_GT(exact_cases, 0);
+    (void)close_cases;
+}
+
+bool hasTargets(std::int64_t a, std::int64_t b) {
+    const std::int64_t supported = hwy::SupportedTargets() & HWY_TARGETS;
+    return (supported & a) && (supported & b);
+}
+
+// AVX2 and AVX-512 both fuse multiply-adds, and every kernel does the same IEEE operations per
+// lane whatever the lane count (the texture stencil is four lanes wide on both): the same bits
+// in every case.
+TEST(SimdTargets, Avx2AndAvx512GiveTheSameBits) {
+    if (!hasTargets(HWY_AVX3, HWY_AVX2)) GTEST_SKIP() << "needs a CPU with AVX2 and AVX-512";
+    expectTargetsAgree("avx3", "avx2", [](ElementType, int) { return true; }, 0.0);
+}
+
+// SSE4 has no fused multiply-add (Highway's MulAdd is a multiply and an add there) and its two
+// lanes leave the four-tap texture stencil to the scalar reference. The kernels without a fused
+// multiply-add (Core is built with -ffp-contract=off, so none is fused behind the code's back),
+// tri3's and the parallelogram's cover and the nodal shading, give the same bits: the tri3
+// elements and the flat sheets (whose tri6 take the tri3 kernel, whose quadrilaterals the
+// parallelogram's) with nodal shading. Newton's root (curved elements, MulAdd) and the texture
+// stencil differ in the last bits: within 1e-9 relative. This test fails without -ffp-contract=off.
+TEST(SimdTargets, Avx2AndSse4GiveTheSameBitsWithoutFusedMultiplyAdds) {
+    if (!hasTargets(HWY_AVX2, HWY_SSE4)) GTEST_SKIP() << "needs a CPU with AVX2 and SSE4";
+    const auto exact = [](ElementType type, int shading) {
+        const bool flat = shading >= 3, nodal = shading % 3 == 0;
+        return nodal && (type == ElementType::Tri3 || flat);
+    };
+    expectTargetsAgree("avx2", "sse4", exact, 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Core, SimdShading,

@@ -228,6 +228,11 @@ public:
     // bit-identical to the render without it.
     RenderResult render(const Scene& scene, int frame, const ProgressCallback& progress, GeometryCache& cache) const;
 
+    // Hands back an image the caller no longer needs: a later render of the same size writes into
+    // its memory instead of mapping a fresh block and faulting it in page by page (a 1600 x 1000
+    // frame is 3125 pages, a tenth of a fast element's render). Keeps at most two; thread-safe.
+    void recycle(Image&& image) const;
+
     const Camera& camera() const;
     const RenderOptions& options() const;
 
@@ -261,7 +266,18 @@ struct MemoryEstimate {
 MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cameras, const RenderOptions& options,
                               bool in_memory, int jobs_in_flight = 0);
 
-// The SIMD instruction sets this machine supports, best first, as Highway names them.
+// The SIMD instruction sets this machine supports, best first, as Highway names them (after
+// restrictSimdTarget, those it left).
 std::vector<std::string> simdTargets();
+
+// The instruction set the SIMD kernels run on now: the first of simdTargets().
+std::string activeSimdTarget();
+
+// Restricts Highway's run-time dispatch to the instruction set `name` ("avx3" for AVX-512, "avx2",
+// "sse4", case-insensitive) and the narrower ones, for every later render in this process: an
+// AVX-512 machine then measures what an AVX2 one runs. An empty name lifts the restriction.
+// Throws InputError naming the target when this machine (or this build) does not have it.
+// Not thread-safe against renders in flight: call it before rendering.
+void restrictSimdTarget(const std::string& name);
 
 }  // namespace dicraster

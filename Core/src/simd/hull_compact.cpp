@@ -5,11 +5,15 @@
 
 #include <hwy/highway.h>
 
+#include "sensor.hpp"  // kLanePad
+
 #include "simd/hull_compact.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+
+static_assert(HWY_MAX_BYTES / sizeof(double) <= kLanePad, "a whole vector must fit in a tile buffer's padding");
 
 void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, const double* xn_p, const double* yn_p,
                     std::size_t n, std::size_t first, NewtonBatch& batch) {
@@ -24,7 +28,7 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
     std::size_t count = batch.count;
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
-        const V qx = hn::MaskedLoad(lanes, d, qx_p + i), qy = hn::MaskedLoad(lanes, d, qy_p + i);
+        const V qx = hn::LoadU(d, qx_p + i), qy = hn::LoadU(d, qy_p + i);  // padded rows (kLanePad)
         auto pass = lanes;
         if (h.fans > 0 && h.convex) {  // half the lines of the fan test (insideFan)
             for (int j = 0; j < h.fans; ++j) {
@@ -66,8 +70,8 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
         // CompressStore may write a whole vector: NewtonBatch keeps kPad entries of room.
         hn::CompressStore(xi, pass, d, batch.xi.data() + count);
         hn::CompressStore(eta, pass, d, batch.eta.data() + count);
-        hn::CompressStore(hn::MaskedLoad(pass, d, xn_p + i), pass, d, batch.xn.data() + count);
-        hn::CompressStore(hn::MaskedLoad(pass, d, yn_p + i), pass, d, batch.yn.data() + count);
+        hn::CompressStore(hn::LoadU(d, xn_p + i), pass, d, batch.xn.data() + count);
+        hn::CompressStore(hn::LoadU(d, yn_p + i), pass, d, batch.yn.data() + count);
         const auto index = hn::Iota(du, static_cast<std::uint64_t>(first + i));
         count += hn::CompressStore(index, hn::RebindMask(du, pass), du,
                                    reinterpret_cast<std::uint64_t*>(batch.sample.data()) + count);

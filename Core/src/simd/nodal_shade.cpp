@@ -5,11 +5,15 @@
 
 #include <hwy/highway.h>
 
+#include "sensor.hpp"  // kLanePad
+
 #include "simd/nodal_shade.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+
+static_assert(HWY_MAX_BYTES / sizeof(double) <= kLanePad, "a whole vector must fit in a tile buffer's padding");
 
 using D = hn::ScalableTag<double>;
 using V = hn::Vec<D>;
@@ -70,15 +74,15 @@ HWY_INLINE void shadeRow(const double* attr, const double* xi_p, const double* e
     const std::size_t L = hn::Lanes(d);
     const V kv = hn::Set(d, static_cast<double>(k));  // winners compared as doubles: exact for int32
     for (std::size_t i = 0; i < n; i += L) {
-        const auto lanes = hn::FirstN(di, n - i);
-        const auto m = hn::And(hn::FirstN(d, n - i), hn::Eq(hn::PromoteTo(d, hn::MaskedLoad(lanes, di, winner_p + i)), kv));
+        // Whole vectors of the padded tile buffers (kLanePad, sensor.hpp), as keepNearest.
+        const auto m = hn::And(hn::FirstN(d, n - i), hn::Eq(hn::PromoteTo(d, hn::LoadU(di, winner_p + i)), kv));
         if (hn::AllFalse(d, m)) continue;
         V N[nodes];
-        shapeV<T>(d, hn::MaskedLoad(m, d, xi_p + i), hn::MaskedLoad(m, d, eta_p + i), N);
+        shapeV<T>(d, hn::LoadU(d, xi_p + i), hn::LoadU(d, eta_p + i), N);
         // Accumulated from zero in node order, as the scalar reference sums.
         V v = hn::Zero(d);
         for (int q = 0; q < nodes; ++q) v = hn::Add(v, hn::Mul(N[q], hn::Set(d, attr[q])));
-        hn::BlendedStore(v, m, d, value_p + i);
+        hn::StoreU(hn::IfThenElse(m, v, hn::LoadU(d, value_p + i)), d, value_p + i);
     }
 }
 
@@ -96,11 +100,10 @@ HWY_INLINE std::size_t uvRow(const double* attr, const double* xi_p, const doubl
     const V kv = hn::Set(d, static_cast<double>(k));
     std::size_t count = 0;
     for (std::size_t i = 0; i < n; i += L) {
-        const auto lanes = hn::FirstN(di, n - i);
-        const auto m = hn::And(hn::FirstN(d, n - i), hn::Eq(hn::PromoteTo(d, hn::MaskedLoad(lanes, di, winner_p + i)), kv));
+        const auto m = hn::And(hn::FirstN(d, n - i), hn::Eq(hn::PromoteTo(d, hn::LoadU(di, winner_p + i)), kv));
         if (hn::AllFalse(d, m)) continue;
         V N[nodes];
-        shapeV<T>(d, hn::MaskedLoad(m, d, xi_p + i), hn::MaskedLoad(m, d, eta_p + i), N);
+        shapeV<T>(d, hn::LoadU(d, xi_p + i), hn::LoadU(d, eta_p + i), N);
         V u = hn::Zero(d), v = hn::Zero(d);
         for (int q = 0; q < nodes; ++q) {
             u = hn::Add(u, hn::Mul(N[q], hn::Set(d, attr[2 * q])));

@@ -24,7 +24,7 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
-        const V qx = hn::MaskedLoad(lanes, d, qx_p + i), qy = hn::MaskedLoad(lanes, d, qy_p + i);
+        const V qx = hn::LoadU(d, qx_p + i), qy = hn::LoadU(d, qy_p + i);  // padded rows (kLanePad)
         // Plain multiplies and adds (no MulAdd), as the scalar reference computes them.
         const V h = ha * qx + hb * qy + hc;
         const V f = fa * qx + fb * qy + fc;
@@ -33,7 +33,7 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
         auto inside = hn::And(lanes, hn::And(hn::Gt(h, zero), hn::And(hn::Le(hn::Abs(f), limit), hn::Le(hn::Abs(g), limit))));
         if (hn::AllFalse(d, inside)) continue;
         const V z = one / h;
-        keepNearest(d, inside, z, f * z, g * z, winner, i, n, depth_in, depth_out, xi_p, eta_p, winner_p);
+        keepNearest(d, inside, z, f * z, g * z, winner, i, depth_in, depth_out, xi_p, eta_p, winner_p);
     }
 }
 

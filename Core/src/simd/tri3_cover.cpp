@@ -24,7 +24,7 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
-        const V qx = hn::MaskedLoad(lanes, d, qx_p + i), qy = hn::MaskedLoad(lanes, d, qy_p + i);
+        const V qx = hn::LoadU(d, qx_p + i), qy = hn::LoadU(d, qy_p + i);  // padded rows (kLanePad)
         // Plain multiplies and adds (no MulAdd), as the scalar reference computes them.
         const V l0 = a[0] * qx + b[0] * qy + c[0];
         const V l1 = a[1] * qx + b[1] * qy + c[1];
@@ -33,7 +33,7 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
         if (hn::AllFalse(d, inside)) continue;
         const V p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
         const V z = one / (p0 + p1 + p2);
-        keepNearest(d, inside, z, p1 * z, p2 * z, winner, i, n, depth_in, depth_out, xi_p, eta_p, winner_p);
+        keepNearest(d, inside, z, p1 * z, p2 * z, winner, i, depth_in, depth_out, xi_p, eta_p, winner_p);
     }
 }
 
