@@ -22,7 +22,9 @@
 #include <dicraster/render.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -49,6 +51,16 @@ struct vtkDICRasterFilter::Internals
   // fixture beside the deforming specimen) is prepared once and reused (Core's GeometryCache
   // recognises them by content; the scene is converted anew every RequestData).
   std::vector<dicraster::GeometryCache> Geometry;
+  // Per camera: its Renderer, kept while the camera and the options are the same values. A
+  // distorted camera's Renderer inverts the distortion at every sub-sample to bound each tile in
+  // ideal raster space, which for 1600 x 1000 px took 0.45 s at S = 1 and 1.7 s at S = 2 on one
+  // thread, and was done anew every update; an undistorted one costs well under a microsecond.
+  std::vector<std::optional<dicraster::Renderer>> Renderers;
+
+  // Camera c's kept Renderer, built anew when its camera or the options changed. Throws Core's
+  // InputError for bad options (and keeps nothing for c).
+  const dicraster::Renderer& RendererFor(
+    std::size_t c, const dicraster::Camera& camera, const dicraster::RenderOptions& options);
 
   // The texture as Core has it, kept while the image on port 1 is the same object, unmodified
   // (GetMTime), and its texels are those of the same kernel: converting a 1024^2 texture (and
@@ -357,6 +369,64 @@ bool vtkDICRasterFilter::Internals::Prepare(
   return true;
 }
 
+namespace
+{
+// Doubles compared by their bits: a renderer built for -0.0 is not reused for +0.0 (a background
+// of -0.0 shows as -0.0), and a NaN never is.
+bool SameBits(const double* a, const double* b, std::size_t n)
+{
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SameBits(double a, double b)
+{
+  return SameBits(&a, &b, 1);
+}
+
+// Everything a dicraster::Camera is made of (its distortion's derived terms follow from the
+// coefficients). Core has no Camera::operator==.
+bool SameCamera(const dicraster::Camera& a, const dicraster::Camera& b)
+{
+  const dicraster::Intrinsics &p = a.intrinsics(), &q = b.intrinsics();
+  const std::vector<double>&d = a.distortion().coefficients(), &e = b.distortion().coefficients();
+  return a.width() == b.width() && a.height() == b.height() && SameBits(p.fx, q.fx) &&
+    SameBits(p.fy, q.fy) && SameBits(p.cx, q.cx) && SameBits(p.cy, q.cy) &&
+    SameBits(p.skew, q.skew) && SameBits(a.pose().R.data(), b.pose().R.data(), 9) &&
+    SameBits(a.pose().t.data(), b.pose().t.data(), 3) &&
+    a.distortion().model() == b.distortion().model() && d.size() == e.size() &&
+    SameBits(d.data(), e.data(), d.size());
+}
+
+bool SameOptions(const dicraster::RenderOptions& a, const dicraster::RenderOptions& b)
+{
+  return a == b && SameBits(a.background, b.background) &&
+    SameBits(a.max_geometric_error_px, b.max_geometric_error_px) &&
+    SameBits(a.step_tolerance, b.step_tolerance) &&
+    SameBits(a.residual_tolerance_px, b.residual_tolerance_px) &&
+    SameBits(a.det_tolerance, b.det_tolerance) &&
+    SameBits(a.domain_tolerance, b.domain_tolerance);
+}
+}
+
+const dicraster::Renderer& vtkDICRasterFilter::Internals::RendererFor(
+  std::size_t c, const dicraster::Camera& camera, const dicraster::RenderOptions& options)
+{
+  std::optional<dicraster::Renderer>& kept = this->Renderers[c];
+  if (!kept || !SameCamera(kept->camera(), camera) || !SameOptions(kept->options(), options))
+  {
+    kept.reset(); // the old one's tile bounds need not coexist with the new
+    kept.emplace(camera, options);
+  }
+  return *kept;
+}
+
 std::shared_ptr<const dicraster::Texture> vtkDICRasterFilter::Internals::KeptTexture(
   vtkImageData* image, dicraster::TextureKernel kernel)
 {
@@ -518,6 +588,7 @@ int vtkDICRasterFilter::RequestData(
       return 0;
     }
     this->Internal->Geometry.resize(static_cast<std::size_t>(cameraCount));
+    this->Internal->Renderers.resize(static_cast<std::size_t>(cameraCount));
     for (int c = 0; c < cameraCount; ++c)
     {
       if (this->ActiveCamera >= 0 && c != this->ActiveCamera)
@@ -538,7 +609,8 @@ int vtkDICRasterFilter::RequestData(
       dicraster::RenderResult result;
       {
         const ScopedSeconds timer(this->LastRenderSeconds);
-        const dicraster::Renderer renderer(camera, prepared.Options);
+        const dicraster::Renderer& renderer =
+          this->Internal->RendererFor(static_cast<std::size_t>(c), camera, prepared.Options);
         result = renderer.render(
           scene.Scene, 0, progress, this->Internal->Geometry[static_cast<std::size_t>(c)]);
       }
