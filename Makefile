@@ -66,7 +66,7 @@ bench: build
 # "Product path (vtkDICRasterFilter)"): Benchmarks 1, 3 and 4 through vtkDICRasterFilter under
 # /usr/bin/python3 and then pvbatch, on the scenes dicraster-bench has just exported for riley,
 # the time split into input conversion, render and output, each case against riley-raster in the
-# same run. About 8 minutes on the shared 2-core machine (BENCH_FILTER_ARGS="... --quick": about 3).
+# same run. About 6.5 minutes on the shared 2-core machine (BENCH_FILTER_ARGS="... --quick": 2.7).
 BENCH_FILTER_ARGS ?= --interpreter both --build $(BUILD_DIR) --riley-venv $(BUILD_DIR)/riley-venv \
                      --scenes $(BUILD_DIR)/bench-out/riley --json $(BUILD_DIR)/bench-filter.json
 
