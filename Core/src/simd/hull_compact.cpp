@@ -9,6 +9,8 @@
 
 #include "simd/hull_compact.hpp"
 
+#include <algorithm>
+
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
@@ -67,14 +69,28 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
             xi = hn::Min(hn::Max(xi, minus_one), one);
             eta = hn::Min(hn::Max(eta, minus_one), one);
         }
-        // CompressStore may write a whole vector: NewtonBatch keeps kPad entries of room.
-        hn::CompressStore(xi, pass, d, batch.xi.data() + count);
-        hn::CompressStore(eta, pass, d, batch.eta.data() + count);
-        hn::CompressStore(hn::LoadU(d, xn_p + i), pass, d, batch.xn.data() + count);
-        hn::CompressStore(hn::LoadU(d, yn_p + i), pass, d, batch.yn.data() + count);
         const auto index = hn::Iota(du, static_cast<std::uint64_t>(first + i));
-        count += hn::CompressStore(index, hn::RebindMask(du, pass), du,
-                                   reinterpret_cast<std::uint64_t*>(batch.sample.data()) + count);
+        auto* sample = reinterpret_cast<std::uint64_t*>(batch.sample.data()) + count;
+        // Whole vectors may be written past `count`: NewtonBatch keeps kPad entries of room.
+        const std::size_t passed = hn::CountTrue(d, pass);
+        if (passed == std::min(L, n - i)) {
+            // Every sample of the vector passes (the common case inside an element, and every
+            // vector when the box lies inside the hull): the lanes are already in order, so plain
+            // stores, not five compressions, whose table look-ups and permutes cost AVX2 about as
+            // much as the Newton solve of a full-sensor element.
+            hn::StoreU(xi, d, batch.xi.data() + count);
+            hn::StoreU(eta, d, batch.eta.data() + count);
+            hn::StoreU(hn::LoadU(d, xn_p + i), d, batch.xn.data() + count);
+            hn::StoreU(hn::LoadU(d, yn_p + i), d, batch.yn.data() + count);
+            hn::StoreU(index, du, sample);
+        } else {
+            hn::CompressStore(xi, pass, d, batch.xi.data() + count);
+            hn::CompressStore(eta, pass, d, batch.eta.data() + count);
+            hn::CompressStore(hn::LoadU(d, xn_p + i), pass, d, batch.xn.data() + count);
+            hn::CompressStore(hn::LoadU(d, yn_p + i), pass, d, batch.yn.data() + count);
+            hn::CompressStore(index, hn::RebindMask(du, pass), du, sample);
+        }
+        count += passed;
     }
     batch.count = count;
 }

@@ -9,6 +9,8 @@
 
 #include "simd/nodal_shade.hpp"
 
+#include <algorithm>
+
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
@@ -109,11 +111,20 @@ HWY_INLINE std::size_t uvRow(const double* attr, const double* xi_p, const doubl
             u = hn::Add(u, hn::Mul(N[q], hn::Set(d, attr[2 * q])));
             v = hn::Add(v, hn::Mul(N[q], hn::Set(d, attr[2 * q + 1])));
         }
-        // CompressStore may write a whole vector: the caller pads the outputs by Lanes.
-        hn::CompressStore(u, m, d, u_p + count);
-        hn::CompressStore(v, m, d, v_p + count);
+        // Whole vectors may be written past `count`: the caller pads the outputs by Lanes.
         const auto index = hn::Iota(du, static_cast<std::uint64_t>(first + i));
-        count += hn::CompressStore(index, hn::RebindMask(du, m), du, reinterpret_cast<std::uint64_t*>(sample_p) + count);
+        auto* sample = reinterpret_cast<std::uint64_t*>(sample_p) + count;
+        const std::size_t won = hn::CountTrue(d, m);
+        if (won == std::min(L, n - i)) {  // every lane k's, in order: no compression (hull_compact.cpp)
+            hn::StoreU(u, d, u_p + count);
+            hn::StoreU(v, d, v_p + count);
+            hn::StoreU(index, du, sample);
+        } else {
+            hn::CompressStore(u, m, d, u_p + count);
+            hn::CompressStore(v, m, d, v_p + count);
+            hn::CompressStore(index, hn::RebindMask(du, m), du, sample);
+        }
+        count += won;
     }
     return count;
 }
