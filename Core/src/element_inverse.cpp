@@ -51,9 +51,7 @@ template <ElementType T>
 InverseMapResult ElementInverse<T>::solve(double xn, double yn) const {
     using namespace detail;
     auto start = [&](const double* sd, double& xi, double& eta) {
-        PreparedElement<T> tmp;
-        std::copy(sd, sd + 6, tmp.seed);
-        affineStart<T>(tmp, xn, yn, xi, eta);
+        affineStart<T>(sd, xn, yn, xi, eta);
     };
     auto full = [&](const ClipNodes<T>& clip, const double* sd, bool folded) {
         double sx, sy;

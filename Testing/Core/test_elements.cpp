@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <random>
 #include <vector>
 
 using namespace dicraster;
@@ -170,38 +171,60 @@ TEST(InverseMap, NearestRootOfAFoldedProjection) {
     EXPECT_GT(two_roots, 20);  // the fold is really exercised
 }
 
-// kSecondDerivativeBound (element.hpp) bounds sum_i max(|N_i,xixi|, |N_i,xieta|, |N_i,etaeta|)
-// over |xi|, |eta| <= 2: second derivatives here by central differences of the derivatives.
+// NewtonRemainderWeights (inverse_map.hpp) bounds the second derivatives of the projected residual
+// R of a sample over the box the iterates can reach (|xi|, |eta| <= 2 with the escape margin of 1;
+// the triangle grown by 1): checked against central differences of R's derivatives, computed from
+// the shape functions (not the monomials), on random curved elements and sample rays.
 template <ElementType T>
-void checkSecondDerivativeBound() {
+void checkRemainderBound() {
     constexpr int n = ElementTraits<T>::kNodes;
-    constexpr double h = 1e-5;
-    double largest = 0.0;
-    for (double xi = -2.0; xi <= 2.0 + 1e-12; xi += 0.125)
-        for (double eta = -2.0; eta <= 2.0 + 1e-12; eta += 0.125) {
-            double dxi_p[n], deta_p[n], dxi_m[n], deta_m[n], dxi_e[n], deta_e[n], dxi_f[n], deta_f[n];
-            ElementTraits<T>::shapeDerivatives(xi + h, eta, dxi_p, deta_p);
-            ElementTraits<T>::shapeDerivatives(xi - h, eta, dxi_m, deta_m);
-            ElementTraits<T>::shapeDerivatives(xi, eta + h, dxi_e, deta_e);
-            ElementTraits<T>::shapeDerivatives(xi, eta - h, dxi_f, deta_f);
-            double sum = 0.0;
-            for (int i = 0; i < n; ++i) {
-                const double xx = (dxi_p[i] - dxi_m[i]) / (2 * h), xe = (dxi_e[i] - dxi_f[i]) / (2 * h);
-                const double ee = (deta_e[i] - deta_f[i]) / (2 * h);
-                sum += std::max({std::fabs(xx), std::fabs(xe), std::fabs(ee)});
+    constexpr double h = 1e-5, margin = 1.0;
+    const double lo = ElementTraits<T>::kTriangle ? -margin : -1.0 - margin, hi = 1.0 + margin;
+    const NewtonRemainderWeights<T> weights(margin);
+    std::mt19937 rng(11 + static_cast<int>(T));
+    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+    double tightest = 1e300;
+    for (int trial = 0; trial < 20; ++trial) {
+        double a[n], b[n];
+        for (int i = 0; i < n; ++i) a[i] = jitter(rng), b[i] = jitter(rng);
+        double ca[Monomials<T>::kCount], cb[Monomials<T>::kCount];
+        monomialCoefficients<T>(a, ca);
+        monomialCoefficients<T>(b, cb);
+        const double bound = weights.remainder(ca, cb);
+        double largest_x = 0.0, largest_y = 0.0;
+        for (double xi = lo; xi <= hi + 1e-12; xi += 0.125)
+            for (double eta = lo; eta <= hi + 1e-12; eta += 0.125) {
+                if (ElementTraits<T>::kTriangle && xi + eta > 1.0 + margin) continue;
+                double dp[2][n], dm[2][n], ep[2][n], em[2][n];
+                ElementTraits<T>::shapeDerivatives(xi + h, eta, dp[0], dp[1]);
+                ElementTraits<T>::shapeDerivatives(xi - h, eta, dm[0], dm[1]);
+                ElementTraits<T>::shapeDerivatives(xi, eta + h, ep[0], ep[1]);
+                ElementTraits<T>::shapeDerivatives(xi, eta - h, em[0], em[1]);
+                for (int k = 0; k < 2; ++k) {
+                    const double* c = k == 0 ? a : b;
+                    double xx = 0, xe = 0, ee = 0;
+                    for (int i = 0; i < n; ++i) {
+                        xx += c[i] * (dp[0][i] - dm[0][i]) / (2 * h);
+                        xe += c[i] * (ep[0][i] - em[0][i]) / (2 * h);
+                        ee += c[i] * (ep[1][i] - em[1][i]) / (2 * h);
+                    }
+                    double& largest = k == 0 ? largest_x : largest_y;
+                    largest = std::max({largest, std::fabs(xx), std::fabs(xe), std::fabs(ee)});
+                }
             }
-            ASSERT_LE(sum, ElementTraits<T>::kSecondDerivativeBound + 1e-6) << elementName(T) << " " << xi << " " << eta;
-            largest = std::max(largest, sum);
-        }
-    // Not loose by more than the per-node maxima falling at different points can make it.
-    EXPECT_GE(largest, 0.3 * ElementTraits<T>::kSecondDerivativeBound) << elementName(T);
+        const double measured = 0.5 * (largest_x + largest_y);
+        ASSERT_LE(measured, bound * (1.0 + 1e-6) + 1e-9) << elementName(T) << " trial " << trial;
+        tightest = std::min(tightest, bound / measured);
+    }
+    // Not loose by more than the monomials' maxima falling at different points can make it.
+    EXPECT_LE(tightest, 4.0) << elementName(T);
 }
 
-TEST(Elements, SecondDerivativeBound) {
-    checkSecondDerivativeBound<ElementType::Tri6>();
-    checkSecondDerivativeBound<ElementType::Quad4>();
-    checkSecondDerivativeBound<ElementType::Quad8>();
-    checkSecondDerivativeBound<ElementType::Quad9>();
+TEST(InverseMap, RemainderBoundHoldsOverTheReach) {
+    checkRemainderBound<ElementType::Tri6>();
+    checkRemainderBound<ElementType::Quad4>();
+    checkRemainderBound<ElementType::Quad8>();
+    checkRemainderBound<ElementType::Quad9>();
 }
 
 // The solver stops without evaluating the last Newton step when its remainder bound is below the

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <random>
 
 using namespace dicraster;
@@ -347,6 +348,61 @@ TEST_P(EveryElement, SimdAgreesWithTheScalarReference) {
 // A pixel no element reaches is the background exactly, whatever the tile size: the mean of S^2
 // copies of 0.1 is not 0.1 in doubles, and whether a tile holds an element (resolve) or not
 // (background fill) depends on the tile size (fuzz finding 8).
+// Elements many seed-lattice cells wide (kernels/seed_lattice.hpp: Newton starts from the affine
+// map of its 32-pixel cell, fitted to exact roots at the cell corners): flat, straight-sided quad8
+// and tri6 filling a 400 x 300 sensor, midside nodes at 45 % of each edge, so that the quadratic
+// map is not affine and Newton runs. The quadratic shape functions reproduce a linear nodal field
+// exactly, so every pixel must show the analytic field at its ray's intersection with the plane;
+// and the image must not depend on the tile size or thread count, although tiles cut the lattice
+// cells differently (the seeds depend on the cell, never on the tile).
+TEST(Render, LargeCurvedElementsFromLatticeSeedsMatchTheAnalyticField) {
+    const double f = 500.0, D = 2.0;
+    const Camera camera = frontCamera(400, 300, f);
+    const auto& K = camera.intrinsics();
+    auto world = [&](double u, double v) { return Vec3((u - K.cx) / f * D, (v - K.cy) / f * D, D); };
+    const Vec3 c[4] = {world(-3, 303), world(403, 303), world(403, -3), world(-3, -3)};
+    auto mid = [](const Vec3& a, const Vec3& b) { return Vec3(0.55 * a + 0.45 * b); };
+    for (ElementType type : {ElementType::Quad8, ElementType::Tri6}) {
+        Mesh mesh;
+        mesh.type = type;
+        std::vector<Vec3> pts;
+        if (type == ElementType::Quad8) {
+            pts = {c[0], c[1], c[2], c[3], mid(c[0], c[1]), mid(c[1], c[2]), mid(c[2], c[3]), mid(c[3], c[0])};
+            mesh.connectivity = {0, 1, 2, 3, 4, 5, 6, 7};
+        } else {
+            pts = {c[0], c[1], c[2], c[3], mid(c[0], c[1]), mid(c[1], c[2]), mid(c[0], c[2]), mid(c[2], c[3]),
+                   mid(c[3], c[0])};
+            mesh.connectivity = {0, 1, 2, 4, 5, 6, 0, 2, 3, 6, 7, 8};
+        }
+        NodalShader shader;
+        for (const Vec3& p : pts) {
+            mesh.points.insert(mesh.points.end(), {p.x(), p.y(), p.z()});
+            shader.values.push_back(100.0 + 3.0 * p.x() + 2.0 * p.y());
+        }
+        mesh.shader = shader;
+        const Scene scene{{mesh}};
+        std::vector<PixelValues> images;
+        for (auto [tile, threads] : {std::pair{0, 1}, std::pair{7, 2}, std::pair{16, 1}, std::pair{100, 2}}) {
+            RenderOptions o = testOptions();
+            o.truth = false;
+            o.tile_size = tile;
+            o.threads = threads;
+            images.push_back(Renderer(camera, o).render(scene).image.values);
+        }
+        double worst = 0.0;
+        for (int v = 0; v < 300; ++v)
+            for (int u = 0; u < 400; ++u) {
+                const std::size_t p = static_cast<std::size_t>(v) * 400 + u;
+                const double x = (u - K.cx) / f * D, y = (v - K.cy) / f * D;
+                worst = std::max(worst, std::fabs(images[0][p] - (100.0 + 3.0 * x + 2.0 * y)));
+                for (const PixelValues& im : images)
+                    ASSERT_EQ(std::memcmp(&im[p], &images[0][p], sizeof(double)), 0)
+                        << elementName(type) << " pixel " << p << ": " << im[p] << " vs " << images[0][p];
+            }
+        EXPECT_LT(worst, 1e-11) << elementName(type);
+    }
+}
+
 TEST(Render, UncoveredPixelsAreTheExactBackgroundForAnyTileSize) {
     Mesh mesh = gridMesh(ElementType::Quad8, 2, 2, -1, 1, -1, 1, [](double x, double y) {
         return Vec3(x + 0.1 * y * y, y, 10.0 + 0.05 * x * x);

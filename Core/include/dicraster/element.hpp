@@ -44,11 +44,6 @@ constexpr void lagrange2(double x, double n[3], double d[3]) {
 }
 }  // namespace detail
 
-// kSecondDerivativeBound: sum over the nodes of the largest |second derivative| of N_i (any of
-// d2/dxi2, d2/dxi deta, d2/deta2) over |xi|, |eta| <= 2, the parent domain grown by Newton's
-// escape margin of 1; it bounds the remainder of a Newton step on a nodal map
-// (solveProjectedResidual, inverse_map.hpp). Found by maximising each polynomial over the box
-// (Testing/Core/test_elements.cpp checks them by finite differences).
 template <>
 struct ElementTraits<ElementType::Tri3> {
     static constexpr int kNodes = 3;
@@ -56,7 +51,6 @@ struct ElementTraits<ElementType::Tri3> {
     static constexpr bool kTriangle = true;
     static constexpr bool kQuadratic = false;
     static constexpr std::array<double, 2> kCentroid{1.0 / 3.0, 1.0 / 3.0};
-    static constexpr double kSecondDerivativeBound = 0.0;
     static constexpr void shape(double xi, double eta, double* n) {
         n[0] = 1.0 - xi - eta;
         n[1] = xi;
@@ -75,7 +69,6 @@ struct ElementTraits<ElementType::Tri6> {
     static constexpr bool kTriangle = true;
     static constexpr bool kQuadratic = true;
     static constexpr std::array<double, 2> kCentroid{1.0 / 3.0, 1.0 / 3.0};
-    static constexpr double kSecondDerivativeBound = 32.0;
     static constexpr void shape(double xi, double eta, double* n) {
         const double l0 = 1.0 - xi - eta;
         n[0] = l0 * (2.0 * l0 - 1.0);
@@ -109,7 +102,6 @@ struct ElementTraits<ElementType::Quad4> {
     static constexpr bool kTriangle = false;
     static constexpr bool kQuadratic = false;
     static constexpr std::array<double, 2> kCentroid{0.0, 0.0};
-    static constexpr double kSecondDerivativeBound = 1.0;
     static constexpr void shape(double xi, double eta, double* n) {
         n[0] = 0.25 * (1.0 - xi) * (1.0 - eta);
         n[1] = 0.25 * (1.0 + xi) * (1.0 - eta);
@@ -135,7 +127,6 @@ struct ElementTraits<ElementType::Quad8> {
     static constexpr bool kTriangle = false;
     static constexpr bool kQuadratic = true;
     static constexpr std::array<double, 2> kCentroid{0.0, 0.0};
-    static constexpr double kSecondDerivativeBound = 21.0;
     // Serendipity functions: corners 1/4 (1+xi xi_i)(1+eta eta_i)(xi xi_i + eta eta_i - 1).
     static constexpr void shape(double xi, double eta, double* n) {
         const double xm = 1.0 - xi, xp = 1.0 + xi, em = 1.0 - eta, ep = 1.0 + eta;
@@ -176,7 +167,6 @@ struct ElementTraits<ElementType::Quad9> {
     static constexpr bool kTriangle = false;
     static constexpr bool kQuadratic = true;
     static constexpr std::array<double, 2> kCentroid{0.0, 0.0};
-    static constexpr double kSecondDerivativeBound = 81.0;
     // Tensor-product Lagrange; (a, b) index into lagrange2's nodes (-1, 1, 0) per node.
     static constexpr int kA[9] = {0, 1, 1, 0, 2, 1, 2, 0, 2};
     static constexpr int kB[9] = {0, 0, 1, 1, 0, 2, 1, 2, 2};
@@ -196,6 +186,54 @@ struct ElementTraits<ElementType::Quad9> {
         }
     }
 };
+
+// The shape functions as polynomials: N_i = sum_m kN[i][m] xi^kP[m] eta^kQ[m] (expanding
+// ElementTraits<T>::shape). The SIMD Newton batch evaluates the residual from these monomials, and
+// both Newton solvers bound its second derivatives with them (newtonRemainder, inverse_map.hpp).
+template <ElementType T>
+struct Monomials;
+template <>
+struct Monomials<ElementType::Tri3> {
+    static constexpr int kCount = 3;
+    static constexpr int kP[kCount] = {0, 1, 0}, kQ[kCount] = {0, 0, 1};
+    static constexpr double kN[3][kCount] = {{1, -1, -1}, {0, 1, 0}, {0, 0, 1}};
+};
+template <>
+struct Monomials<ElementType::Tri6> {
+    static constexpr int kCount = 6;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0}, kQ[kCount] = {0, 0, 1, 0, 1, 2};
+    static constexpr double kN[6][kCount] = {{1, -3, -3, 2, 4, 2}, {0, -1, 0, 2, 0, 0}, {0, 0, -1, 0, 0, 2},
+                                             {0, 4, 0, -4, -4, 0}, {0, 0, 0, 0, 4, 0},  {0, 0, 4, 0, -4, -4}};
+};
+template <>
+struct Monomials<ElementType::Quad4> {
+    static constexpr int kCount = 4;
+    static constexpr int kP[kCount] = {0, 1, 0, 1}, kQ[kCount] = {0, 0, 1, 1};
+    static constexpr double kN[4][kCount] = {
+        {0.25, -0.25, -0.25, 0.25}, {0.25, 0.25, -0.25, -0.25}, {0.25, 0.25, 0.25, 0.25}, {0.25, -0.25, 0.25, -0.25}};
+};
+template <>
+struct Monomials<ElementType::Quad8> {
+    static constexpr int kCount = 8;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2};
+    static constexpr double kN[8][kCount] = {
+        {-0.25, 0, 0, 0.25, 0.25, 0.25, -0.25, -0.25}, {-0.25, 0, 0, 0.25, -0.25, 0.25, -0.25, 0.25},
+        {-0.25, 0, 0, 0.25, 0.25, 0.25, 0.25, 0.25},   {-0.25, 0, 0, 0.25, -0.25, 0.25, 0.25, -0.25},
+        {0.5, 0, -0.5, -0.5, 0, 0, 0.5, 0},            {0.5, 0.5, 0, 0, 0, -0.5, 0, -0.5},
+        {0.5, 0, 0.5, -0.5, 0, 0, -0.5, 0},            {0.5, -0.5, 0, 0, 0, -0.5, 0, 0.5}};
+};
+template <>
+struct Monomials<ElementType::Quad9> {
+    static constexpr int kCount = 9;
+    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1, 2}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2, 2};
+    static constexpr double kN[9][kCount] = {
+        {0, 0, 0, 0, 0.25, 0, -0.25, -0.25, 0.25},  {0, 0, 0, 0, -0.25, 0, -0.25, 0.25, 0.25},
+        {0, 0, 0, 0, 0.25, 0, 0.25, 0.25, 0.25},    {0, 0, 0, 0, -0.25, 0, 0.25, -0.25, 0.25},
+        {0, 0, -0.5, 0, 0, 0.5, 0.5, 0, -0.5},      {0, 0.5, 0, 0.5, 0, 0, 0, -0.5, -0.5},
+        {0, 0, 0.5, 0, 0, 0.5, -0.5, 0, -0.5},      {0, -0.5, 0, 0.5, 0, 0, 0, 0.5, -0.5},
+        {1, 0, 0, -1, 0, -1, 0, 0, 1}};
+};
+
 
 // Parent-domain membership with tolerance `eps` in parent units (eq. 20–21).
 template <ElementType T>

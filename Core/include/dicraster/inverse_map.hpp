@@ -49,6 +49,54 @@ struct ClipNodes {
     double X[kNodes], Y[kNodes], W[kNodes];
 };
 
+// Monomial coefficients of a nodal field: c_m = sum_i v_i kN[i][m] (Monomials<T>, element.hpp).
+template <ElementType T>
+constexpr void monomialCoefficients(const double* v, double* c) {
+    using Mo = Monomials<T>;
+    for (int m = 0; m < Mo::kCount; ++m) {
+        c[m] = 0.0;
+        for (int i = 0; i < ElementTraits<T>::kNodes; ++i) c[m] += Mo::kN[i][m] * v[i];
+    }
+}
+
+// The predicted stop (solveProjectedResidual, the SIMD Newton batch): a full Newton step (dx, dy)
+// from a point leaves R(new) = R + J delta + E = E, the Taylor remainder, and each component obeys
+// |E_k| <= 1/2 max|d2 R_k| (|dx| + |dy|)^2, the maximum of |R_k,xixi|, |R_k,xieta|, |R_k,etaeta|
+// taken over where the iterates can be: the parent domain grown by the escape margin, inside
+// |xi|, |eta| <= reach. R is a polynomial, so per monomial xi^p eta^q with coefficient c those
+// second derivatives are at most weight * |c| (NewtonRemainderWeights), and
+// |E| <= 1/2 (M_x + M_y) (|dx| + |dy|)^2. From the sample's own coefficients this bound is
+// 10-100 times tighter than the element-wide kSecondDerivativeBound x max nodal coefficient for a
+// mildly curved element, so most points stop one evaluation earlier.
+template <ElementType T>
+struct NewtonRemainderWeights {
+    static constexpr int kCount = Monomials<T>::kCount;
+    double xx[kCount] = {}, xy[kCount] = {}, yy[kCount] = {};
+    explicit NewtonRemainderWeights(double escape_margin) {
+        const double reach = ElementTraits<T>::kTriangle ? 1.0 + 2.0 * escape_margin : 1.0 + escape_margin;
+        for (int m = 0; m < kCount; ++m) {
+            const int p = Monomials<T>::kP[m], q = Monomials<T>::kQ[m];
+            double r = 1.0;  // reach^(p + q - 2), the largest |xi^a eta^b| with a + b = p + q - 2
+            for (int k = 2; k < p + q; ++k) r *= reach;
+            xx[m] = p >= 2 ? p * (p - 1) * r : 0.0;
+            xy[m] = p >= 1 && q >= 1 ? p * q * r : 0.0;
+            yy[m] = q >= 2 ? q * (q - 1) * r : 0.0;
+        }
+    }
+    // 1/2 (M_x + M_y) from the monomial coefficients of R's two components.
+    double remainder(const double* ca, const double* cb) const {
+        auto largest = [&](const double* c) {
+            double hxx = 0.0, hxy = 0.0, hyy = 0.0;
+            for (int m = 0; m < kCount; ++m) {
+                const double a = std::fabs(c[m]);
+                hxx += xx[m] * a, hxy += xy[m] * a, hyy += yy[m] * a;
+            }
+            return std::max(hxx, std::max(hxy, hyy));
+        };
+        return 0.5 * (largest(ca) + largest(cb));
+    }
+};
+
 // Newton on eq. 26 from `seed`. Damped (step length capped at max_step) so that a seed far from the
 // root cannot jump across the element. Stops as soon as the residual is below target_residual_px
 // (so the returned point reprojects to within that distance), or when the step falls below
@@ -60,15 +108,19 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
                                                const NewtonSettings& s) {
     constexpr int n = ElementTraits<T>::kNodes;
     double a[n], b[n];
-    double a_max = 0.0;  // max |a_i|, |b_i|: with kSecondDerivativeBound, bounds R's second derivatives
     for (int i = 0; i < n; ++i) {
         a[i] = xn * nodes.W[i] - nodes.X[i];
         b[i] = yn * nodes.W[i] - nodes.Y[i];
-        a_max = std::max(a_max, std::max(std::fabs(a[i]), std::fabs(b[i])));
     }
-    // Every iterate stays within the escape margin of the domain, where kSecondDerivativeBound holds.
+    // Every iterate stays within the escape margin of the domain, where the remainder bound holds.
     const bool predict = s.escape_margin > 0.0 && s.escape_margin <= 1.0;
-    const double remainder = 0.5 * ElementTraits<T>::kSecondDerivativeBound * a_max;
+    double remainder = 0.0;  // 1/2 (M_x + M_y): NewtonRemainderWeights
+    if (predict) {
+        double ca[Monomials<T>::kCount], cb[Monomials<T>::kCount];
+        monomialCoefficients<T>(a, ca);
+        monomialCoefficients<T>(b, cb);
+        remainder = NewtonRemainderWeights<T>(s.escape_margin).remainder(ca, cb);
+    }
     InverseMapResult r;
     double xi = seed_xi, eta = seed_eta;
     double N[n], dxi[n], deta[n];
@@ -126,7 +178,7 @@ inline InverseMapResult solveProjectedResidual(const ClipNodes<T>& nodes, double
             return r;
         }
         // A full Newton step leaves R(xi - delta) = R(xi) - J delta + remainder = the remainder,
-        // at most 1/2 max|d2R| (|dx| + |dy|)^2. When that is already below the target the
+        // at most 1/2 (M_x + M_y) (|dx| + |dy|)^2 (NewtonRemainderWeights). When that is already below the target the
         // evaluation at the new point, which would only confirm it, is skipped: from the affine
         // seed it is the last of about four.
         const double step1 = std::fabs(dx) + std::fabs(dy);

@@ -6,6 +6,7 @@
 #include "tile_scratch.hpp"
 #include "../simd/hull_compact.hpp"
 #include "../simd/newton_batch.hpp"
+#include "seed_lattice.hpp"
 
 #include <dicraster/inverse_map.hpp>
 
@@ -41,21 +42,6 @@ constexpr auto fallbackSeeds() {
     } else {
         return std::array<std::array<double, 2>, 8>{{{-0.8, -0.8}, {0.8, -0.8}, {0.8, 0.8}, {-0.8, 0.8},
                                                      {0.0, -0.8}, {0.8, 0.0}, {0.0, 0.8}, {-0.8, 0.0}}};
-    }
-}
-
-template <ElementType T>
-inline void affineStart(const PreparedElement<T>& el, double qx, double qy, double& xi, double& eta) {
-    xi = el.seed[0] * qx + el.seed[1] * qy + el.seed[2];
-    eta = el.seed[3] * qx + el.seed[4] * qy + el.seed[5];
-    if constexpr (ElementTraits<T>::kTriangle) {
-        xi = xi < 0.0 ? 0.0 : xi;
-        eta = eta < 0.0 ? 0.0 : eta;
-        const double sum = xi + eta;
-        if (sum > 1.0) xi /= sum, eta /= sum;
-    } else {
-        xi = xi < -1.0 ? -1.0 : (xi > 1.0 ? 1.0 : xi);
-        eta = eta < -1.0 ? -1.0 : (eta > 1.0 ? 1.0 : eta);
     }
 }
 
@@ -136,14 +122,31 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     NewtonBatch& batch = s.batch;
     batch.clear();
     s.samples.ensureNormalised();  // the batch carries each sample's ray
-    // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar).
+    // Seeds from the lattice's cells on a whole element of a regular grid (seed_lattice.hpp), else
+    // the element's affine map.
+    SeedLattice& lattice = s.lattice;
+    const bool lattice_on = !map && !folded && lattice.build(el, clip, s.samples, o.x0, o.y0, o.x1, o.y1, settings);
+    // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar),
+    // in segments of one lattice cell each, whose seed map the row takes.
     const bool simd_hull = simd && s.samples.regular && !box_test;
     if (simd_hull) {
-        const HullRow row = hullRow(el, use_fan);
+        HullRow row = hullRow(el, use_fan);
         for (int j = o.y0; j < o.y1; ++j) {
             const std::size_t t = s.index(o.x0, j);
-            compactHullRow(row, s.samples.qx.data() + t, s.samples.qy.data() + t, s.samples.xn.data() + t,
-                           s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
+            if (!lattice_on) {
+                compactHullRow(row, s.samples.qx.data() + t, s.samples.qy.data() + t, s.samples.xn.data() + t,
+                               s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
+                continue;
+            }
+            const int cell_row = seedCell(s.samples.qy[t]) - lattice.firstRow();
+            for (int a = 0; a < lattice.columns(); ++a) {
+                const int i0 = lattice.segmentBegin(a), i1 = lattice.segmentBegin(a + 1);
+                if (i0 >= i1) continue;
+                std::copy_n(lattice.cellMap(a, cell_row), 6, row.seed);
+                const std::size_t u = s.index(i0, j);
+                compactHullRow(row, s.samples.qx.data() + u, s.samples.qy.data() + u, s.samples.xn.data() + u,
+                               s.samples.yn.data() + u, static_cast<std::size_t>(i1 - i0), u, batch);
+            }
         }
     }
     if (!simd_hull) {
@@ -152,11 +155,12 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
             if (box_test && (qx < b.x0 - kHullTolerancePx || qx > b.x1 + kHullTolerancePx ||
                              qy < b.y0 - kHullTolerancePx || qy > b.y1 + kHullTolerancePx))
                 return;
-            // Start from the element's affine inverse, clamped into the parent domain: exact for an
-            // affine image, within a few hundredths otherwise, so Newton needs one or two steps and
-            // the result does not depend on the order in which samples are visited.
+            // Start from the element's affine inverse (or its lattice cell's), clamped into the
+            // parent domain: exact for an affine image, within a few hundredths otherwise (a
+            // cell's: within a hundredth of a pixel), and independent of the order in which
+            // samples are visited.
             double sx, sy;
-            affineStart<T>(el, qx, qy, sx, sy);
+            affineStart<T>(lattice_on ? lattice.map(qx, qy) : el.seed, qx, qy, sx, sy);
             batch.push(t, s.samples.xn[t], s.samples.yn[t], sx, sy);
         });
     }

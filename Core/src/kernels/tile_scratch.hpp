@@ -4,6 +4,7 @@
 #include "../binning.hpp"
 #include "../sensor.hpp"
 #include "../simd/newton_batch.hpp"
+#include "seed_lattice.hpp"
 
 #include <cstdint>
 #include <limits>
@@ -25,6 +26,7 @@ struct TileScratch {
     std::vector<double> value;          // shaded sub-samples, `channels` per sample
     NewtonBatch batch;                  // the Newton path's compacted candidates
     NewtonBatch fold_batch;             // a folded cell's unsettled candidates x its fold seeds
+    SeedLattice lattice;                // Newton's seeds of the overlap in hand (seed_lattice.hpp)
     // The texture shader's batch: texture coordinates of one element's winning sub-samples.
     std::vector<double> shade_u, shade_v;
     std::vector<std::size_t> shade_sample;

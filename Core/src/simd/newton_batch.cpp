@@ -21,58 +21,9 @@ using V = hn::Vec<D>;
 using M = hn::Mask<D>;
 
 // The projected residual r = sum_i N_i(xi, eta) (x_n W_i - X_i) (eq. 26) and W = sum_i N_i W_i are
-// polynomials in (xi, eta); expanded once per element into monomials xi^p eta^q, an iteration
-// evaluates them and their derivatives from a few powers instead of every shape function and its
-// two derivatives (about a third of the arithmetic for quad8). Monomials<T>::kN[i] expands
-// ElementTraits<T>::shape's N_i (element.hpp), the scalar reference solveProjectedResidual's map.
-template <ElementType T>
-struct Monomials;
-template <>
-struct Monomials<ElementType::Tri6> {
-    static constexpr int kCount = 6;
-    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0}, kQ[kCount] = {0, 0, 1, 0, 1, 2};
-    static constexpr double kN[6][kCount] = {{1, -3, -3, 2, 4, 2}, {0, -1, 0, 2, 0, 0}, {0, 0, -1, 0, 0, 2},
-                                             {0, 4, 0, -4, -4, 0}, {0, 0, 0, 0, 4, 0},  {0, 0, 4, 0, -4, -4}};
-};
-template <>
-struct Monomials<ElementType::Quad4> {
-    static constexpr int kCount = 4;
-    static constexpr int kP[kCount] = {0, 1, 0, 1}, kQ[kCount] = {0, 0, 1, 1};
-    static constexpr double kN[4][kCount] = {
-        {0.25, -0.25, -0.25, 0.25}, {0.25, 0.25, -0.25, -0.25}, {0.25, 0.25, 0.25, 0.25}, {0.25, -0.25, 0.25, -0.25}};
-};
-template <>
-struct Monomials<ElementType::Quad8> {
-    static constexpr int kCount = 8;
-    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2};
-    static constexpr double kN[8][kCount] = {
-        {-0.25, 0, 0, 0.25, 0.25, 0.25, -0.25, -0.25}, {-0.25, 0, 0, 0.25, -0.25, 0.25, -0.25, 0.25},
-        {-0.25, 0, 0, 0.25, 0.25, 0.25, 0.25, 0.25},   {-0.25, 0, 0, 0.25, -0.25, 0.25, 0.25, -0.25},
-        {0.5, 0, -0.5, -0.5, 0, 0, 0.5, 0},            {0.5, 0.5, 0, 0, 0, -0.5, 0, -0.5},
-        {0.5, 0, 0.5, -0.5, 0, 0, -0.5, 0},            {0.5, -0.5, 0, 0, 0, -0.5, 0, 0.5}};
-};
-template <>
-struct Monomials<ElementType::Quad9> {
-    static constexpr int kCount = 9;
-    static constexpr int kP[kCount] = {0, 1, 0, 2, 1, 0, 2, 1, 2}, kQ[kCount] = {0, 0, 1, 0, 1, 2, 1, 2, 2};
-    static constexpr double kN[9][kCount] = {
-        {0, 0, 0, 0, 0.25, 0, -0.25, -0.25, 0.25},  {0, 0, 0, 0, -0.25, 0, -0.25, 0.25, 0.25},
-        {0, 0, 0, 0, 0.25, 0, 0.25, 0.25, 0.25},    {0, 0, 0, 0, -0.25, 0, 0.25, -0.25, 0.25},
-        {0, 0, -0.5, 0, 0, 0.5, 0.5, 0, -0.5},      {0, 0.5, 0, 0.5, 0, 0, 0, -0.5, -0.5},
-        {0, 0, 0.5, 0, 0, 0.5, -0.5, 0, -0.5},      {0, -0.5, 0, 0.5, 0, 0, 0, 0.5, -0.5},
-        {1, 0, 0, -1, 0, -1, 0, 0, 1}};
-};
-
-// Monomial coefficients of a nodal field: c_m = sum_i v_i kN[i][m].
-template <ElementType T>
-void monomialCoefficients(const double* v, double* c) {
-    using Mo = Monomials<T>;
-    for (int m = 0; m < Mo::kCount; ++m) {
-        c[m] = 0.0;
-        for (int i = 0; i < ElementTraits<T>::kNodes; ++i) c[m] += Mo::kN[i][m] * v[i];
-    }
-}
-
+// polynomials in (xi, eta); expanded once per element into monomials xi^p eta^q (Monomials<T>,
+// element.hpp), an iteration evaluates them and their derivatives from a few powers instead of
+// every shape function and its two derivatives (about a third of the arithmetic for quad8).
 // xi^p eta^q from the powers X[p] = xi^p, Y[q] = eta^q (X[0] = Y[0] = 1 need no multiply).
 template <int p, int q>
 HWY_INLINE V power(const V* X, const V* Y) {
@@ -153,7 +104,7 @@ struct IterationConstants {
           tol(hn::Set(d, s.residual_tolerance_px)), det_tol(hn::Set(d, s.det_tolerance)),
           max_step(hn::Set(d, s.max_step)), step_tol(hn::Set(d, s.step_tolerance)),
           stall(hn::Set(d, s.stall_residual_px)),
-          // Every iterate stays within the escape margin of the domain, where kSecondDerivativeBound holds.
+          // Every iterate stays within the escape margin of the domain, where the remainder bound holds.
           predict(s.escape_margin > 0.0 && s.escape_margin <= 1.0) {}
 };
 
@@ -168,22 +119,31 @@ struct VectorSolve {
     M active, last;
 
     // Lanes [0, n) of xn/yn/xi/eta (n <= Lanes; the rest take no part).
-    VectorSolve(D d, const ClipNodes<T>& nodes, const ExpandedNodes<T>& e, const V* wc, const double* xn_p,
-                const double* yn_p, const double* xi_p, const double* eta_p, std::size_t n) {
+    VectorSolve(D d, const ExpandedNodes<T>& e, const V* wc, const NewtonRemainderWeights<T>& weights,
+                const double* xn_p, const double* yn_p, const double* xi_p, const double* eta_p, std::size_t n) {
         const V xn = hn::LoadU(d, xn_p), yn = hn::LoadU(d, yn_p);
         for (int m = 0; m < nm; ++m) {
             a[m] = hn::MulSub(xn, wc[m], hn::Set(d, e.cx[m]));
             b[m] = hn::MulSub(yn, wc[m], hn::Set(d, e.cy[m]));
         }
-        // max over the nodes of |x_n W_i - X_i|, |y_n W_i - Y_i| (the nodal values, as the
-        // scalar code has them) bounds R's second derivatives with kSecondDerivativeBound.
-        V a_max = hn::Zero(d);
-        for (int i = 0; i < ElementTraits<T>::kNodes; ++i) {
-            const V w_i = hn::Set(d, nodes.W[i]);
-            a_max = hn::Max(a_max, hn::Abs(hn::Sub(hn::Mul(xn, w_i), hn::Set(d, nodes.X[i]))));
-            a_max = hn::Max(a_max, hn::Abs(hn::Sub(hn::Mul(yn, w_i), hn::Set(d, nodes.Y[i]))));
-        }
-        remainder = hn::Mul(hn::Set(d, 0.5 * ElementTraits<T>::kSecondDerivativeBound), a_max);
+        // The predicted stop's bound from the lane's own monomial coefficients, as
+        // NewtonRemainderWeights::remainder computes it in the scalar solver.
+        // Only the monomials of degree two and more have second derivatives: the zero weights'
+        // terms (kP, kQ are constants of the unrolled loop) are left out, as adding zero changes
+        // no sum.
+        auto largest = [&](const V* c) {
+            V hxx = hn::Zero(d), hxy = hn::Zero(d), hyy = hn::Zero(d);
+            for (int m = 0; m < nm; ++m) {
+                const int p = Monomials<T>::kP[m], q = Monomials<T>::kQ[m];
+                if (p + q < 2) continue;
+                const V abs_c = hn::Abs(c[m]);
+                if (p >= 2) hxx = hn::Add(hxx, hn::Mul(hn::Set(d, weights.xx[m]), abs_c));
+                if (p >= 1 && q >= 1) hxy = hn::Add(hxy, hn::Mul(hn::Set(d, weights.xy[m]), abs_c));
+                if (q >= 2) hyy = hn::Add(hyy, hn::Mul(hn::Set(d, weights.yy[m]), abs_c));
+            }
+            return hn::Max(hxx, hn::Max(hxy, hyy));
+        };
+        remainder = hn::Mul(hn::Set(d, 0.5), hn::Add(largest(a), largest(b)));
         xi = hn::LoadU(d, xi_p), eta = hn::LoadU(d, eta_p);
         out_xi = xi, out_eta = eta, out_w = hn::Zero(d), out_ok = hn::Zero(d);
         active = hn::FirstN(d, n);
@@ -283,9 +243,10 @@ void solveBatch(const ClipNodes<T>& nodes, const NewtonSettings& s, NewtonBatch&
     V wc[Monomials<T>::kCount];
     for (int m = 0; m < Monomials<T>::kCount; ++m) wc[m] = hn::Set(d, expanded.cw[m]);
     const IterationConstants c(d, s);
+    const NewtonRemainderWeights<T> weights(s.escape_margin);
     for (std::size_t k = 0; k < batch.count; k += kInFlight * L) {
         auto solve = [&](std::size_t at) {
-            return VectorSolve<T>(d, nodes, expanded, wc, batch.xn.data() + at, batch.yn.data() + at,
+            return VectorSolve<T>(d, expanded, wc, weights, batch.xn.data() + at, batch.yn.data() + at,
                                   batch.xi.data() + at, batch.eta.data() + at,
                                   at < batch.count ? std::min(L, batch.count - at) : 0);
         };
