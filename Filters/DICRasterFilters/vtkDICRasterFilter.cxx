@@ -55,11 +55,14 @@ struct vtkDICRasterFilter::Internals
   // distorted camera's Renderer inverts the distortion at every sub-sample to bound each tile in
   // ideal raster space, which for 1600 x 1000 px took 0.45 s at S = 1 and 1.7 s at S = 2 on one
   // thread, and was done anew every update; an undistorted one costs well under a microsecond.
-  std::vector<std::optional<dicraster::Renderer>> Renderers;
+  // A Renderer also keeps its tile buffers, and takes back the memory of the images it rendered
+  // when VTK frees them (ToVTKImage), so that the next render does not fault in a fresh image.
+  // Shared, because an image handed out may be freed after its Renderer was replaced.
+  std::vector<std::shared_ptr<const dicraster::Renderer>> Renderers;
 
   // Camera c's kept Renderer, built anew when its camera or the options changed. Throws Core's
   // InputError for bad options (and keeps nothing for c).
-  const dicraster::Renderer& RendererFor(
+  const std::shared_ptr<const dicraster::Renderer>& RendererFor(
     std::size_t c, const dicraster::Camera& camera, const dicraster::RenderOptions& options);
 
   // The texture as Core has it, kept while the image on port 1 is the same object, unmodified
@@ -415,16 +418,16 @@ bool SameOptions(const dicraster::RenderOptions& a, const dicraster::RenderOptio
 }
 }
 
-const dicraster::Renderer& vtkDICRasterFilter::Internals::RendererFor(
+const std::shared_ptr<const dicraster::Renderer>& vtkDICRasterFilter::Internals::RendererFor(
   std::size_t c, const dicraster::Camera& camera, const dicraster::RenderOptions& options)
 {
-  std::optional<dicraster::Renderer>& kept = this->Renderers[c];
+  std::shared_ptr<const dicraster::Renderer>& kept = this->Renderers[c];
   if (!kept || !SameCamera(kept->camera(), camera) || !SameOptions(kept->options(), options))
   {
-    kept.reset(); // the old one's tile bounds need not coexist with the new
-    kept.emplace(camera, options);
+    kept.reset(); // the old one's tile bounds and buffers need not coexist with the new
+    kept = std::make_shared<const dicraster::Renderer>(camera, options);
   }
-  return *kept;
+  return kept;
 }
 
 std::shared_ptr<const dicraster::Texture> vtkDICRasterFilter::Internals::KeptTexture(
@@ -607,11 +610,12 @@ int vtkDICRasterFilter::RequestData(
       };
       const auto& camera = prepared.Cameras[static_cast<std::size_t>(c)];
       dicraster::RenderResult result;
+      std::shared_ptr<const dicraster::Renderer> renderer;
       {
         const ScopedSeconds timer(this->LastRenderSeconds);
-        const dicraster::Renderer& renderer =
+        renderer =
           this->Internal->RendererFor(static_cast<std::size_t>(c), camera, prepared.Options);
-        result = renderer.render(
+        result = renderer->render(
           scene.Scene, 0, progress, this->Internal->Geometry[static_cast<std::size_t>(c)]);
       }
       const ScopedSeconds timer(this->LastOutputSeconds);
@@ -629,7 +633,8 @@ int vtkDICRasterFilter::RequestData(
                                    << report.off_sensor << ", degenerate: " << report.degenerate
                                    << ").");
       }
-      images.push_back(dicraster_vtk::ToVTKImage(result, scene, camera, this->OutputTruthArrays));
+      images.push_back(dicraster_vtk::ToVTKImage(
+        std::move(result), scene, camera, this->OutputTruthArrays, renderer));
     }
   }
   catch (const dicraster::Cancelled&)

@@ -330,3 +330,67 @@ def test_changed_render_options_equal_a_fresh_filter(setting, value):
     assert_same(after, fresh(f, mesh))
     if setting != "OutputTruthArrays":
         assert_differs(first, after)
+
+
+# ---------------------------------------------------------------------------------------------
+# The output images own Core's buffers (no copy); the filter's renderers take them back only
+# once VTK has dropped them
+
+def test_an_image_held_across_updates_keeps_its_values():
+    mesh, tex = textured_quad(*QUAD), texture(speckle(11))
+    f = textured_filter(mesh, tex, OutputTruthArrays=True)
+    f.Update()
+    held = image(f)  # a reference of our own: the next update must not write into its memory
+    saved = {name: array(held, name).copy() for name in ("intensity", "depth", "displacement_px")}
+    views = {name: array(held, name) for name in saved}
+    for step in range(3):
+        vtk_to_numpy(mesh.GetPoints().GetData())[:, 0] += 0.3
+        mesh.GetPoints().Modified()
+        f.Update()
+        assert image(f) is not held
+        assert_differs({"intensity": saved["intensity"]}, {"intensity": array(image(f))})
+    for name in saved:
+        np.testing.assert_array_equal(array(held, name), saved[name], err_msg=name)
+        np.testing.assert_array_equal(views[name], saved[name], err_msg=name)
+
+
+def test_output_arrays_outlive_the_filter_and_can_grow():
+    mesh, tex = textured_quad(*QUAD), texture(speckle(12))
+    f = textured_filter(mesh, tex, OutputTruthArrays=True)
+    f.Update()
+    img = dm.vtkImageData()
+    img.ShallowCopy(image(f))
+    saved = array(img).copy()
+    reference = fresh(f, mesh, tex)
+    del f
+    import gc
+    gc.collect()
+    np.testing.assert_array_equal(array(img), saved)
+    assert_same(reference, {name: array(img, name) for name in reference})
+    pd = img.GetPointData()
+    assert pd.GetArray("intensity").IsA("vtkDoubleArray")
+    assert pd.GetArray("depth").IsA("vtkDoubleArray")
+    assert pd.GetArray("element_id").IsA("vtkIdTypeArray")
+    assert pd.GetArray("mesh_id").IsA("vtkIntArray")
+    assert pd.GetArray("displacement_px").GetNumberOfComponents() == 2
+    # Growing an array moves it into VTK's own allocation, the values kept.
+    intensity = pd.GetArray("intensity")
+    n = intensity.GetNumberOfTuples()
+    for k in range(5000):
+        intensity.InsertNextValue(float(k))
+    grown = vtk_to_numpy(intensity)
+    np.testing.assert_array_equal(grown[:n], saved.ravel())
+    assert grown[n + 4999] == 4999.0
+
+
+def test_rgb_image_rows_and_channels():
+    rgb = np.stack([speckle(13), speckle(14), speckle(15)], axis=-1)
+    mesh = textured_quad(*QUAD)
+    f = textured_filter(mesh, texture(rgb), SubSampling=1)
+    color = render(f)["intensity"]
+    assert color.shape == (H, W, 3)
+    for c in range(3):
+        g = textured_filter(mesh, texture(rgb[..., c]), SubSampling=1)
+        # Grey Catmull-Rom takes a SIMD path that agrees with the RGB one to rounding.
+        np.testing.assert_allclose(render(g)["intensity"], color[..., c], rtol=0, atol=1e-9)
+
