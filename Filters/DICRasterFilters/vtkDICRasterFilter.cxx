@@ -89,8 +89,9 @@ struct vtkDICRasterFilter::Internals
   // with vtkErrorMacro; Core's InputError (from the texture) propagates to the caller.
   static bool Prepare(
     vtkDICRasterFilter* self, vtkDataObject* input, vtkImageData* texture, Prepared& out);
-  // Core's estimate plus what the geometry caches hold now.
-  dicraster::MemoryEstimate Estimate(const Prepared& prepared) const;
+  // Core's estimate plus what the geometry caches and the kept renderers hold, for an update
+  // that renders camera `activeCamera` (-1: all).
+  dicraster::MemoryEstimate Estimate(const Prepared& prepared, int activeCamera) const;
 };
 
 namespace
@@ -453,7 +454,8 @@ std::shared_ptr<const dicraster::Texture> vtkDICRasterFilter::Internals::KeptTex
   return this->Texture;
 }
 
-dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared& prepared) const
+dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(
+  const Prepared& prepared, int activeCamera) const
 {
   // One update renders the frame for each camera in turn, one job at a time, and keeps every
   // camera's image as a VTK image while the next is rendered and converted: the in-memory
@@ -469,6 +471,20 @@ dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(const Prepared
   {
     m.geometry += cache.bytes();
     m.total += cache.bytes();
+  }
+  // Each camera's kept Renderer keeps its workers' tile buffers from one render to the next, so
+  // while one camera renders, the others' buffers are held too: a worker's share is its buffers
+  // in every renderer this update renders with or keeps.
+  std::size_t renderers = 0;
+  for (std::size_t c = 0; c < prepared.Cameras.size(); ++c)
+  {
+    const bool rendered = activeCamera < 0 || c == static_cast<std::size_t>(activeCamera);
+    renderers += rendered || (c < this->Renderers.size() && this->Renderers[c]) ? 1 : 0;
+  }
+  if (renderers > 1)
+  {
+    m.total += (renderers - 1) * m.threads * m.per_thread;
+    m.per_thread *= renderers;
   }
   return m;
 }
@@ -517,7 +533,7 @@ vtkTypeInt64 vtkDICRasterFilter::EstimateMemory()
     vtkErrorMacro(<< e.what());
     return -1;
   }
-  const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared);
+  const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared, this->ActiveCamera);
   this->EstimatedGeometryMemory = static_cast<vtkTypeInt64>(m.geometry);
   this->EstimatedFramesMemory = static_cast<vtkTypeInt64>(m.frames);
   this->EstimatedPerThreadMemory = static_cast<vtkTypeInt64>(m.per_thread);
@@ -570,7 +586,7 @@ int vtkDICRasterFilter::RequestData(
     }
     if (this->MemoryBudget > 0)
     {
-      const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared);
+      const dicraster::MemoryEstimate m = this->Internal->Estimate(prepared, this->ActiveCamera);
       if (m.total > static_cast<std::size_t>(this->MemoryBudget))
       {
         vtkErrorMacro("Rendering needs about "

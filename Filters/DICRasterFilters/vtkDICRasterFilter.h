@@ -320,9 +320,10 @@ public:
    * Eq. 37's estimate (Core's dicraster::estimateMemory), in bytes, of the memory one update
    * needs: the scene's arrays and one job's prepared geometry, every camera's image of the frame
    * plus the one being converted (the largest; with the truth arrays when OutputTruthArrays is
-   * on), NumberOfThreads workers' tile buffers, and what the filter keeps between updates: the
-   * prepared geometry of meshes that stayed the same (per camera; counted as it is now, so it
-   * grows once a static mesh has been seen twice). One update renders one frame, so a time
+   * on), NumberOfThreads workers' tile buffers in each camera's renderer, and what the filter
+   * keeps between updates: those renderers with their buffers, the converted texture (counted
+   * with the scene) and the prepared geometry of meshes that stayed the same (per camera;
+   * counted as it is now, so it grows once a static mesh has been seen twice). One update renders one frame, so a time
    * sequence rendered update by update (as dicraster.render_sequence does) needs the same at any
    * length. Brings the inputs up to date
    * (without rendering) to see the mesh and texture; returns -1 with an error when they cannot be
@@ -332,8 +333,8 @@ public:
   ///@{
   /**
    * The parts of the last EstimateMemory(): geometry (scene arrays + prepared elements and
-   * bins, the kept static meshes included), frames (the images held), per-thread buffers, and
-   * the worker count they multiply.
+   * bins, the kept static meshes included), frames (the images held), per-thread buffers (one
+   * worker's in every camera's renderer), and the worker count they multiply.
    */
   vtkGetMacro(EstimatedGeometryMemory, vtkTypeInt64);
   vtkGetMacro(EstimatedFramesMemory, vtkTypeInt64);

@@ -394,3 +394,26 @@ def test_rgb_image_rows_and_channels():
         # Grey Catmull-Rom takes a SIMD path that agrees with the RGB one to rounding.
         np.testing.assert_allclose(render(g)["intensity"], color[..., c], rtol=0, atol=1e-9)
 
+
+def test_estimate_counts_every_kept_renderers_tile_buffers():
+    """Each camera's renderer keeps its workers' tile buffers between updates: the per-thread
+    part is one worker's buffers in every camera's renderer, still multiplied by the workers."""
+    mesh, tex = textured_quad(*QUAD), texture(speckle(16))
+    one = textured_filter(mesh, tex, NumberOfThreads=3)
+    two = textured_filter(mesh, tex, NumberOfThreads=3, cameras=[camera("a"), camera("b")])
+    per_thread = []
+    for f in (one, two):
+        total = f.EstimateMemory()
+        assert total == (f.GetEstimatedGeometryMemory() + f.GetEstimatedFramesMemory()
+                         + 3 * f.GetEstimatedPerThreadMemory())
+        per_thread.append(f.GetEstimatedPerThreadMemory())
+    assert per_thread[1] == 2 * per_thread[0] > 0
+    # Rendering camera 1 only builds no renderer for camera 0; once both were built, both count.
+    two.SetActiveCamera(1)
+    two.EstimateMemory()
+    assert two.GetEstimatedPerThreadMemory() == per_thread[0]
+    two.SetActiveCamera(-1)
+    two.Update()
+    two.SetActiveCamera(1)
+    two.EstimateMemory()
+    assert two.GetEstimatedPerThreadMemory() == per_thread[1]
