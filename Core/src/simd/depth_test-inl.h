@@ -32,12 +32,19 @@ HWY_INLINE bool keepNearest(D d, M inside, V z, V xi, V eta, V winner, std::size
     const V bound = depth_in ? hn::LoadU(d, depth_in + i) : hn::Inf(d);
     const auto win = hn::And(inside, hn::Lt(z, bound));
     if (hn::AllFalse(d, win)) return false;
+    const hn::Rebind<std::int32_t, D> di;
+    if (hn::AllTrue(d, win)) {  // the common case inside an element: nothing to keep, nothing to read
+        if (depth_out) hn::StoreU(z, d, depth_out + i);
+        hn::StoreU(xi, d, xi_p + i);
+        hn::StoreU(eta, d, eta_p + i);
+        hn::StoreU(hn::DemoteTo(di, winner), di, winner_p + i);
+        return true;
+    }
     // depth_in, where not null, is depth_out's buffer: `bound` holds what it had.
     if (depth_out) hn::StoreU(hn::IfThenElse(win, z, depth_in ? bound : hn::LoadU(d, depth_out + i)), d, depth_out + i);
     hn::StoreU(hn::IfThenElse(win, xi, hn::LoadU(d, xi_p + i)), d, xi_p + i);
     hn::StoreU(hn::IfThenElse(win, eta, hn::LoadU(d, eta_p + i)), d, eta_p + i);
     // Winner indices are int32 beside double lanes: merge as doubles (exact for any int32), narrow.
-    const hn::Rebind<std::int32_t, D> di;
     const V old = hn::PromoteTo(d, hn::LoadU(di, winner_p + i));
     hn::StoreU(hn::DemoteTo(di, hn::IfThenElse(win, winner, old)), di, winner_p + i);
     return true;

@@ -84,7 +84,7 @@ HWY_INLINE void shadeRow(const double* attr, const double* xi_p, const double* e
         // Accumulated from zero in node order, as the scalar reference sums.
         V v = hn::Zero(d);
         for (int q = 0; q < nodes; ++q) v = hn::Add(v, hn::Mul(N[q], hn::Set(d, attr[q])));
-        hn::StoreU(hn::IfThenElse(m, v, hn::LoadU(d, value_p + i)), d, value_p + i);
+        hn::StoreU(hn::AllTrue(d, m) ? v : hn::IfThenElse(m, v, hn::LoadU(d, value_p + i)), d, value_p + i);
     }
 }
 
