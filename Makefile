@@ -60,6 +60,8 @@ bench: build
 	  echo; echo "=== dicraster-bench --target $$t ==="; \
 	  $(BUILD_DIR)/bin/dicraster-bench --target $$t $(BENCH_TARGET_ARGS) \
 	    --json $(BUILD_DIR)/bench-$$t.json || exit 1; \
+	  . $(BUILD_DIR)/env.sh && /usr/bin/python3 Testing/Bench/bench_filter.py --target $$t \
+	    $(BENCH_FILTER_TARGET_ARGS) --json $(BUILD_DIR)/bench-filter-$$t.json || exit 1; \
 	done
 
 # After dicraster-bench, `make bench` runs Testing/Bench/bench_filter.py (Testing/Bench/README.md,
@@ -69,6 +71,10 @@ bench: build
 # same run. About 6.5 minutes on the shared 2-core machine (BENCH_FILTER_ARGS="... --quick": 2.7).
 BENCH_FILTER_ARGS ?= --interpreter both --build $(BUILD_DIR) --riley-venv $(BUILD_DIR)/riley-venv \
                      --scenes $(BUILD_DIR)/bench-out/riley --json $(BUILD_DIR)/bench-filter.json
+# On each narrower target the product path runs under /usr/bin/python3 only (the interpreters agree
+# within the noise), Core restricted through DICRASTER_SIMD_TARGET.
+BENCH_FILTER_TARGET_ARGS ?= --interpreter python3 --build $(BUILD_DIR) --riley-venv $(BUILD_DIR)/riley-venv \
+                            --scenes $(BUILD_DIR)/bench-out/riley
 
 # `make bench-mpi` (Testing/Bench/README.md, "MPI scale-out"): the plate with a hole rendered
 # over 1, 2, 4 and 8 MPI ranks (oversubscribed on 2 cores), per-rank busy and waiting time, the

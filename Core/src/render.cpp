@@ -18,6 +18,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <iterator>
 #include <mutex>
@@ -133,8 +134,13 @@ struct Renderer::Impl {
     const detail::Box2* idealSensor() const { return ideal_sensor ? &*ideal_sensor : nullptr; }
 };
 
+namespace {
+void applySimdTargetFromEnvironment();  // DICRASTER_SIMD_TARGET: with restrictSimdTarget, below
+}
+
 Renderer::Renderer(Camera camera, RenderOptions options) {
     validateOptions(options);
+    applySimdTargetFromEnvironment();
     impl_ = std::make_unique<Impl>(std::move(camera), options);
 }
 Renderer::~Renderer() = default;
@@ -416,20 +422,43 @@ MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cam
     return m;
 }
 
+namespace {
+std::once_flag simd_target_from_environment;
+std::atomic<bool> simd_target_chosen{false};  // restrictSimdTarget was called: it wins over the environment
+
+// DICRASTER_SIMD_TARGET (avx3, avx2 or sse4) restricts the dispatch as restrictSimdTarget does, for
+// the programs that cannot call it: the VTK filter in ParaView, pvpython and pvbatch scripts, the
+// CLI. Read once, before the first render or target query. An unknown or unavailable target
+// throws InputError from there (a Renderer's constructor: the filter reports it), every time.
+void applySimdTargetFromEnvironment() {
+    if (simd_target_chosen.load()) return;
+    std::call_once(simd_target_from_environment, [] {
+        const char* name = std::getenv("DICRASTER_SIMD_TARGET");
+        if (name && *name) restrictSimdTarget(name);
+        simd_target_chosen.store(false);  // the environment's choice, not an explicit one
+    });
+}
+}  // namespace
+
 std::vector<std::string> simdTargets() {
+    applySimdTargetFromEnvironment();
     std::vector<std::string> names;
     for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
     return names;
 }
 
 std::string activeSimdTarget() {
+    applySimdTargetFromEnvironment();
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     return targets.empty() ? std::string("none") : std::string(hwy::TargetName(targets.front()));
 }
 
 void restrictSimdTarget(const std::string& name) {
     hwy::SetSupportedTargetsForTest(0);  // the machine's own set, against which `name` is checked
-    if (name.empty()) return;
+    if (name.empty()) {
+        simd_target_chosen.store(true);
+        return;
+    }
     std::string key;
     for (char c : name) key += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     // Highway's bits: a smaller bit is a wider (better) target; the restriction keeps `name` and
@@ -443,12 +472,14 @@ void restrictSimdTarget(const std::string& name) {
     const std::int64_t available = hwy::SupportedTargets() & HWY_TARGETS;
     if (!(available & bit)) {
         std::string have;
-        for (const auto& t : simdTargets()) have += (have.empty() ? "" : ", ") + t;
+        for (std::int64_t t : hwy::SupportedAndGeneratedTargets())  // not simdTargets(): it may be calling us
+            have += (have.empty() ? "" : ", ") + std::string(hwy::TargetName(t));
         throw InputError("SIMD target '" + name + "' is not available on this machine or in this build (it has: " +
                          have + ")");
     }
     // Keep `bit` and every narrower target (larger bits); drop the wider ones (smaller bits).
     hwy::SetSupportedTargetsForTest(available & ~(bit - 1));
+    simd_target_chosen.store(true);
 }
 
 }  // namespace dicraster

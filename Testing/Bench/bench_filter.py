@@ -530,8 +530,8 @@ def highway_targets(build):
             m = re.search(r"SIMD targets \(best first\):([^;\n]*)", out)
             if m:
                 targets = m.group(1).split()
-                # "kernels: SIMD AVX3" (Core's activeSimdTarget()) where dicraster-bench prints it;
-                # nothing restricts the target in our process, so it is the best one either way
+                # "kernels: SIMD AVX3" (Core's activeSimdTarget()): dicraster-bench inherits our
+                # DICRASTER_SIMD_TARGET (--target), so it names the target the filter runs
                 k = re.search(r"kernels: SIMD (\S+)", out)
                 return {"in_use": k.group(1) if k else targets[0], "targets": targets,
                         "source": "dicraster-bench (same Core build; the dicraster module does not expose it)"}
@@ -1019,6 +1019,8 @@ def driver(args, argv):
         child_json.unlink(missing_ok=True)
         cmd = interpreter_command(name, args.build) + [script, "--child", name, "--child-json", str(child_json)] + argv
         env = dict(os.environ)
+        if args.target:  # read by Core before the first render (restrictSimdTarget)
+            env["DICRASTER_SIMD_TARGET"] = args.target
         # pvbatch initialises MPI; Open MPI refuses to run as root without these.
         env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
         env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
@@ -1047,6 +1049,9 @@ def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(prog="bench_filter.py", description=__doc__.splitlines()[0])
     ap.add_argument("--interpreter", choices=["python3", "pvbatch", "both"], default="both")
+    ap.add_argument("--target", choices=["avx3", "avx2", "sse4"],
+                    help="restrict Core's SIMD dispatch in the filter to this target (DICRASTER_SIMD_TARGET), "
+                         "so that an AVX-512 machine measures what an AVX2 or SSE4 one runs")
     ap.add_argument("--benchmark", action="append", choices=["1", "3", "4"],
                     help="run only these (repeatable); default 1, 3 and 4")
     ap.add_argument("--runs", type=int, default=11, help="timed runs per case, Benchmarks 1 and 3 (default 11)")

@@ -115,10 +115,6 @@ int main(int argc, char** argv) {
             return 2;
         }
     if (which.empty()) which = {"1", "2", "3", "4", "roofline"};
-    if (list_targets) {  // what --target takes on this machine, widest first (make bench loops over them)
-        for (const auto& t : benchTargets()) std::printf("%s\n", t.c_str());
-        return 0;
-    }
     if (o.target == "scalar") {
         o.simd = false;
     } else if (!o.target.empty()) {
@@ -128,6 +124,16 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "dicraster-bench: --target: %s\n", e.what());
             return 2;
         }
+    }
+    try {
+        (void)dicraster::activeSimdTarget();  // without --target, a bad DICRASTER_SIMD_TARGET shows here
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "dicraster-bench: DICRASTER_SIMD_TARGET: %s\n", e.what());
+        return 2;
+    }
+    if (list_targets) {  // what --target takes on this machine, widest first (make bench loops over them)
+        for (const auto& t : benchTargets()) std::printf("%s\n", t.c_str());
+        return 0;
     }
     std::printf("dicraster-bench on %s (%d logical cores); SIMD targets (best first):", cpuModel().c_str(), coreCount());
     for (const auto& t : dicraster::simdTargets()) std::printf(" %s", t.c_str());

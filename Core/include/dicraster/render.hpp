@@ -277,7 +277,9 @@ std::string activeSimdTarget();
 // "sse4", case-insensitive) and the narrower ones, for every later render in this process: an
 // AVX-512 machine then measures what an AVX2 one runs. An empty name lifts the restriction.
 // Throws InputError naming the target when this machine (or this build) does not have it.
-// Not thread-safe against renders in flight: call it before rendering.
+// Not thread-safe against renders in flight: call it before rendering. Without a call, the
+// environment variable DICRASTER_SIMD_TARGET (same names) does the same, read once before the
+// first render: the way to restrict the VTK filter in ParaView, pvpython or the CLI.
 void restrictSimdTarget(const std::string& name);
 
 }  // namespace dicraster
