@@ -10,7 +10,10 @@
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkPointSet.h"
 #include "vtkPoints.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
 
 #include <dicraster/element.hpp>
 #include <dicraster/math.hpp>
@@ -299,6 +302,104 @@ struct CopyValues
     std::copy(values.begin(), values.end(), out);
   }
 };
+
+// The first n components of the tuples `ids` of an array, as doubles, tuple after tuple (what
+// GetTuple gives), through the array's own value type.
+struct GatherTuples
+{
+  template <class Array>
+  void operator()(Array* array, const std::vector<vtkIdType>& ids, int n, double* out) const
+  {
+    const auto tuples = vtk::DataArrayTupleRange(array);
+    for (const vtkIdType id : ids)
+    {
+      const auto tuple = tuples[id];
+      for (int c = 0; c < n; ++c)
+      {
+        *out++ = static_cast<double>(tuple[c]);
+      }
+    }
+  }
+};
+
+std::vector<double> Gather(vtkDataArray* array, const std::vector<vtkIdType>& ids, int n)
+{
+  std::vector<double> out(ids.size() * static_cast<std::size_t>(n));
+  if (!vtkArrayDispatch::Dispatch::Execute(array, GatherTuples{}, ids, n, out.data()))
+    GatherTuples{}(array, ids, n, out.data()); // an array type outside the dispatch list
+  return out;
+}
+
+// The coordinates of the points `ids` of `leaf`, three per point.
+std::vector<double> GatherPoints(vtkDataSet* leaf, const std::vector<vtkIdType>& ids)
+{
+  auto* pointSet = vtkPointSet::SafeDownCast(leaf);
+  if (pointSet && pointSet->GetPoints() && pointSet->GetPoints()->GetData())
+    return Gather(pointSet->GetPoints()->GetData(), ids, 3);
+  std::vector<double> out(ids.size() * 3);
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    leaf->GetPoint(ids[k], out.data() + 3 * k);
+  return out;
+}
+
+// Calls visit(cell, type, npts, pts) for the cells of `leaf` in order, until it returns false.
+// A vtkUnstructuredGrid is read straight from its cell types and its cell array's offsets and
+// connectivity: through vtkDataSet's virtual GetCellType and GetCellPoints (vtkCellArray's
+// per-call dispatch) a cell cost about 200 ns, which made most of an 86k-element conversion.
+struct WalkCellArray
+{
+  template <class State, class Visit>
+  bool operator()(State& state, const unsigned char* types, Visit& visit) const
+  {
+    using Value = typename State::ValueType;
+    const Value* offsets = state.GetOffsets()->GetPointer(0);
+    const Value* connectivity = state.GetConnectivity()->GetPointer(0);
+    const vtkIdType cells = state.GetNumberOfCells();
+    std::vector<vtkIdType> ids; // 32-bit storage: the ids widened
+    for (vtkIdType c = 0; c < cells; ++c)
+    {
+      const Value* first = connectivity + offsets[c];
+      const auto npts = static_cast<vtkIdType>(offsets[c + 1] - offsets[c]);
+      const vtkIdType* pts;
+      if constexpr (State::ValueTypeIsSameAsIdType)
+      {
+        pts = reinterpret_cast<const vtkIdType*>(first); // what vtkCellArray itself hands out
+      }
+      else
+      {
+        ids.assign(first, first + npts);
+        pts = ids.data();
+      }
+      if (!visit(c, static_cast<int>(types[c]), npts, pts))
+        return false;
+    }
+    return true;
+  }
+};
+
+template <class Visit>
+bool ForEachCell(vtkDataSet* leaf, Visit&& visit)
+{
+  auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf);
+  vtkCellArray* cellArray = grid ? grid->GetCells() : nullptr;
+  vtkUnsignedCharArray* types = grid ? grid->GetCellTypesArray() : nullptr;
+  if (cellArray && types && types->GetNumberOfValues() == cellArray->GetNumberOfCells() &&
+    cellArray->GetNumberOfCells() == leaf->GetNumberOfCells())
+  {
+    return cellArray->Visit(WalkCellArray{}, types->GetPointer(0), visit);
+  }
+  vtkNew<vtkIdList> scratch;
+  const vtkIdType cells = leaf->GetNumberOfCells();
+  for (vtkIdType c = 0; c < cells; ++c)
+  {
+    vtkIdType npts = 0;
+    const vtkIdType* pts = nullptr;
+    leaf->GetCellPoints(c, npts, pts, scratch);
+    if (!visit(c, leaf->GetCellType(c), npts, pts))
+      return false;
+  }
+  return true;
+}
 }
 
 bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
@@ -358,7 +459,6 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
   std::vector<PendingFace> faces;
   std::vector<vtkIdType> faceNodes;
   std::unordered_map<FaceKey, int, FaceKeyHash> faceCount;
-  vtkNew<vtkIdList> scratch;
 
   auto unsupported = [&](vtkIdType cell, const std::string& what) {
     std::ostringstream os;
@@ -376,14 +476,9 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
     return false;
   };
 
-  const vtkIdType cells = leaf->GetNumberOfCells();
   const vtkIdType points = leaf->GetNumberOfPoints();
-  for (vtkIdType c = 0; c < cells; ++c)
-  {
-    const int type = leaf->GetCellType(c);
-    vtkIdType npts = 0;
-    const vtkIdType* pts = nullptr;
-    leaf->GetCellPoints(c, npts, pts, scratch);
+  const bool walked = ForEachCell(leaf, [&](vtkIdType c, int type, vtkIdType npts,
+                                          const vtkIdType* pts) {
     // VTK takes any ids into a cell array (vtkUnstructuredGrid::SetCells checks none), and every
     // id below indexes the leaf's points and point arrays: one outside them is an error, whether
     // or not the cell would be rendered.
@@ -403,16 +498,14 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
       Group& g = groups[static_cast<int>(*element)];
       g.Nodes.insert(g.Nodes.end(), pts, pts + npts);
       g.Cells.push_back(c);
-      continue;
+      return true;
     }
     if (!IsSupportedVolume(type))
     {
       std::ostringstream os;
       os << "a " << CellTypeName(type) << " (type " << type << ") cell with " << npts
          << " points";
-      if (!unsupported(c, os.str()))
-        return false;
-      continue;
+      return unsupported(c, os.str());
     }
     int faceType = VTK_EMPTY_CELL;
     const VolumeTemplate* t = volumeFaces.Get(type, faceType);
@@ -425,9 +518,7 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
         os << " whose faces include " << CellTypeName(faceType) << " cells";
       else
         os << " (" << t->Points << " expected)";
-      if (!unsupported(c, os.str()))
-        return false;
-      continue;
+      return unsupported(c, os.str());
     }
     for (const FaceTemplate& f : t->Faces)
     {
@@ -444,7 +535,10 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
       ++faceCount[p.Key];
       faces.push_back(p);
     }
-  }
+    return true;
+  });
+  if (!walked)
+    return false;
   for (const PendingFace& f : faces)
   {
     if (faceCount[f.Key] != 1)
@@ -477,46 +571,42 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
       }
       mesh.connectivity.push_back(local[id]);
     }
-    std::vector<double> disp, values, uv;
-    const int channels = nodal ? nodal->GetNumberOfComponents() : 0;
-    double x[8];
     for (vtkIdType id : used)
-    {
       local[id] = -1;
-      leaf->GetPoint(id, x);
+    // Gathered array by array, each through its own value type (a virtual GetPoint/GetTuple per
+    // point and array cost several times the copy), then checked point by point in the order
+    // the messages always had.
+    mesh.points = GatherPoints(leaf, used);
+    std::vector<double> disp, values, uv;
+    if (displacement)
+      disp = Gather(displacement, used, 3);
+    for (std::size_t k = 0; k < used.size(); ++k)
+    {
+      const double* x = mesh.points.data() + 3 * k;
       if (!Finite(x, 3))
       {
         std::ostringstream os;
-        os << "point " << id << " of " << leafName << " has a non-finite coordinate (" << x[0]
-           << ", " << x[1] << ", " << x[2] << ")";
+        os << "point " << used[k] << " of " << leafName << " has a non-finite coordinate ("
+           << x[0] << ", " << x[1] << ", " << x[2] << ")";
         error = os.str();
         return false;
       }
-      mesh.points.insert(mesh.points.end(), x, x + 3);
-      if (displacement)
+      const double* u = displacement ? disp.data() + 3 * k : nullptr;
+      if (u && !Finite(u, 3))
       {
-        displacement->GetTuple(id, x);
-        if (!Finite(x, 3))
-        {
-          std::ostringstream os;
-          os << "displacement '" << options.DisplacementArray << "' of point " << id << " of "
-             << leafName << " is not finite (" << x[0] << ", " << x[1] << ", " << x[2] << ")";
-          error = os.str();
-          return false;
-        }
-        disp.insert(disp.end(), x, x + 3);
-      }
-      if (nodal)
-      {
-        nodal->GetTuple(id, x);
-        values.insert(values.end(), x, x + channels);
-      }
-      if (tcoords)
-      {
-        tcoords->GetTuple(id, x);
-        uv.insert(uv.end(), x, x + 2);
+        std::ostringstream os;
+        os << "displacement '" << options.DisplacementArray << "' of point " << used[k]
+           << " of " << leafName << " is not finite (" << u[0] << ", " << u[1] << ", " << u[2]
+           << ")";
+        error = os.str();
+        return false;
       }
     }
+    const int channels = nodal ? nodal->GetNumberOfComponents() : 0;
+    if (nodal)
+      values = Gather(nodal, used, channels);
+    if (tcoords)
+      uv = Gather(tcoords, used, 2);
     if (displacement)
       mesh.displacements.push_back(std::move(disp));
     switch (options.Shading)

@@ -11,6 +11,7 @@ import pytest
 
 from dicraster import vtkDICRasterFilter
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkPoints
 import vtkmodules.vtkCommonDataModel as dm
 
 from filter_reference import (H, W, array, camera, image, make_filter, run_expecting_error,
@@ -417,3 +418,82 @@ def test_estimate_counts_every_kept_renderers_tile_buffers():
     two.SetActiveCamera(1)
     two.EstimateMemory()
     assert two.GetEstimatedPerThreadMemory() == per_thread[1]
+
+
+def test_cells_edited_in_place_equal_a_fresh_filter():
+    """VTK 9.2 bumps no modification time when a cell array's cells or a grid's cell types are
+    edited in place (ReplaceCellAtId, SetValue): only the grid's own Modified() tells the
+    pipeline. Whatever the filter keeps of the mesh must still see such edits."""
+    pts = [(-3.5, -2.8, 0.0), (3.5, -2.8, 0.0), (3.5, 2.8, 0.4), (-3.5, 2.8, 0.0), (0.0, 0.0, 0.3)]
+    mesh = ugrid(pts, [(dm.VTK_TRIANGLE, [0, 1, 4]), (dm.VTK_TRIANGLE, [1, 2, 4]),
+                       (dm.VTK_TRIANGLE, [2, 3, 4])])
+    mesh.GetPointData().AddArray(numpy_to_vtk(np.array([0.0, 10.0, 20.0, 30.0, 40.0]), deep=1))
+    mesh.GetPointData().GetArray(0).SetName("val")
+    f = make_filter(mesh, Shading=vtkDICRasterFilter.SHADING_NODAL, NodalArrayName="val",
+                    OutputTruthArrays=True, SkipUnsupportedCells=True)
+    images = [render(f)]
+    mesh.GetCells().ReplaceCellAtId(1, 3, [1, 2, 3])
+    mesh.Modified()
+    images.append(render(f))
+    assert_same(images[-1], fresh(f, mesh))
+    # Only cell 2's type changes: a three-point polygon, which is skipped.
+    mesh.GetCellTypesArray().SetValue(2, dm.VTK_POLYGON)
+    mesh.Modified()
+    images.append(render(f))
+    g = make_filter(mesh, Shading=vtkDICRasterFilter.SHADING_NODAL, NodalArrayName="val",
+                    OutputTruthArrays=True, SkipUnsupportedCells=True)
+    assert_same(images[-1], render(g))
+    for a, b in zip(images, images[1:]):
+        assert_differs(a, b)
+
+
+def test_conversion_reads_every_storage_the_same():
+    """The conversion reads a vtkUnstructuredGrid's cell array directly (64- or 32-bit ids) and
+    the point arrays through their own value types: 32-bit ids, float points, integer nodal
+    values, 3-component texture coordinates and a vtkPolyData give the same image bit for bit
+    (coordinates and values exactly representable in every type)."""
+    xy = np.array([(-3.5, -2.75), (0.25, -2.875), (3.5, -2.5), (-3.25, 0.125), (0.5, 0.375),
+                   (3.375, -0.25), (-3.5, 2.75), (-0.125, 2.625), (3.5, 2.875)])
+    pts = np.c_[xy, 0.125 * np.arange(9)]
+    tris = [(0, 1, 4), (0, 4, 3), (1, 2, 5), (1, 5, 4), (3, 4, 7), (3, 7, 6), (4, 5, 8),
+            (4, 8, 7)]
+    val = np.arange(9) * 7 % 9 * 16
+    uv = np.c_[(xy + 4.0) / 8.0, np.full(9, 0.5)]
+    tex = texture(speckle(17))
+
+    def grid(ids64=True, points=np.float64, values=np.float64, polydata=False):
+        data = dm.vtkPolyData() if polydata else dm.vtkUnstructuredGrid()
+        p = vtkPoints()
+        p.SetData(numpy_to_vtk(pts.astype(points), deep=1))
+        data.SetPoints(p)
+        cells = dm.vtkCellArray()
+        if not ids64:
+            cells.Use32BitStorage()
+        for t in tris:
+            cells.InsertNextCell(3, t)
+        if polydata:
+            data.SetPolys(cells)
+        else:
+            data.SetCells(dm.VTK_TRIANGLE, cells)
+        a = numpy_to_vtk(val.astype(values), deep=1)
+        a.SetName("val")
+        data.GetPointData().AddArray(a)
+        t = numpy_to_vtk(uv.astype(points), deep=1)
+        t.SetName("uv")
+        data.GetPointData().SetTCoords(t)
+        return data
+
+    variants = [grid(), grid(ids64=False), grid(points=np.float32), grid(values=np.int16),
+                grid(polydata=True)]
+    for shading in ("nodal", "texture"):
+        results = []
+        for mesh in variants:
+            if shading == "nodal":
+                f = make_filter(mesh, Shading=vtkDICRasterFilter.SHADING_NODAL,
+                                NodalArrayName="val", OutputTruthArrays=True)
+            else:
+                f = textured_filter(mesh, tex, OutputTruthArrays=True)
+            results.append(render(f))
+        for r in results[1:]:
+            assert_same(r, results[0])
+        assert np.count_nonzero(results[0]["element_id"] >= 0) > 0.5 * W * H
