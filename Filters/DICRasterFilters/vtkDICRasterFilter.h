@@ -323,9 +323,9 @@ public:
    * on), NumberOfThreads workers' tile buffers in each camera's renderer, and what the filter
    * keeps between updates: those renderers with their buffers, the converted texture (counted
    * with the scene) and the prepared geometry of meshes that stayed the same (per camera;
-   * counted as it is now, so it grows once a static mesh has been seen twice). One update renders one frame, so a time
-   * sequence rendered update by update (as dicraster.render_sequence does) needs the same at any
-   * length. Brings the inputs up to date
+   * counted as it is now, so it grows once a static mesh has been seen twice). One update
+   * renders one frame, so a time sequence rendered update by update (as
+   * dicraster.render_sequence does) needs the same at any length. Brings the inputs up to date
    * (without rendering) to see the mesh and texture; returns -1 with an error when they cannot be
    * converted (the error RequestData would report). The parts are kept for the getters below.
    */
@@ -347,7 +347,8 @@ public:
    * Where the last RequestData spent its time (seconds of steady_clock wall time): converting
    * the cameras, settings, mesh and texture into Core's types; rendering in Core (each rendered
    * camera's Renderer, built when needed, and its render, summed over the cameras); and making
-   * the output images (the sensor model and the copy into vtkImageData with the truth arrays).
+   * the output images (the sensor model, and Core's buffers turned upside down in place and
+   * handed to the vtkImageData arrays, the truth arrays computed).
    * The rest of an Update() is the pipeline's own. All 0 before the first update; a failed
    * update keeps what it measured before it stopped.
    */
