@@ -41,7 +41,10 @@ def render(target):
     if target is not None:
         env["DICRASTER_SIMD_TARGET"] = target
     here = os.path.dirname(os.path.abspath(__file__))
-    r = subprocess.run([sys.executable, "-c", CHILD, here], env=env, capture_output=True, text=True, timeout=120)
+    # Under pvbatch sys.executable names a vtkpython that Debian does not install: the child is a
+    # plain interpreter that sees ParaView's vtkmodules.
+    python = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+    r = subprocess.run([python, "-c", CHILD, here], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout.strip().splitlines()[-1])
 

@@ -53,14 +53,15 @@ inline int seedCell(double q) { return static_cast<int>(std::floor(q / kSeedCell
 class SeedLattice {
 public:
     // Solves the corners of the cells that the regular sample box [x0, x1) x [y0, y1) reaches, for an
-    // element at least a cell wide or high (a smaller one is seeded as well by its own affine
-    // map). False, and no lattice, otherwise.
+    // element at least two cells wide or high. False, and no lattice, otherwise: a smaller element
+    // is seeded about as well by its own affine map (its error shrinks with the element's size
+    // squared), and the corner solves would cost it more than they save.
     template <ElementType T, ElementType G>
     bool build(const PreparedElement<T>& el, const ClipNodes<G>& clip, const TileSamples& samples, int x0, int y0,
                int x1, int y1, const NewtonSettings& settings) {
         active_ = false;
         if (!samples.regular || x0 >= x1 || y0 >= y1) return false;
-        if (el.box.x1 - el.box.x0 < kSeedCellPx && el.box.y1 - el.box.y0 < kSeedCellPx) return false;
+        if (el.box.x1 - el.box.x0 < 2.0 * kSeedCellPx && el.box.y1 - el.box.y0 < 2.0 * kSeedCellPx) return false;
         const auto at = [&](int i, int j) { return static_cast<std::size_t>(j) * samples.nx + i; };
         a0_ = seedCell(samples.qx[at(x0, y0)]), b0_ = seedCell(samples.qy[at(x0, y0)]);
         cols_ = seedCell(samples.qx[at(x1 - 1, y0)]) - a0_ + 1;
