@@ -56,8 +56,21 @@ def test_unknown_target_is_a_clear_error():
     assert "unknown SIMD target 'avx9'" in text and "avx2" in text, text
 
 
+def cpu_flags():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
 @pytest.mark.parametrize("target", ["avx2", "sse4"])
 def test_restricted_target_renders_the_same_image(target):
+    if {"avx2": "avx2", "sse4": "sse4_2"}[target] not in cpu_flags():
+        pytest.skip(f"this CPU has no {target}")
     full = render(None)
     restricted = render(target)
     assert not full["errors"] and not restricted["errors"], (full["errors"], restricted["errors"])
