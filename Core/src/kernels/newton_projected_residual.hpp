@@ -157,7 +157,7 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
                 return;
             // Start from the element's affine inverse (or its lattice cell's), clamped into the
             // parent domain: exact for an affine image, within a few hundredths otherwise (a
-            // cell's: within a hundredth of a pixel), and independent of the order in which
+            // cell's: within about a tenth of a pixel), and independent of the order in which
             // samples are visited.
             double sx, sy;
             affineStart<T>(lattice_on ? lattice.map(qx, qy) : el.seed, qx, qy, sx, sy);

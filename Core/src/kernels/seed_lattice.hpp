@@ -1,11 +1,11 @@
 // Newton's starting points from a lattice of exact roots (beyond the paper's sec. 3.5, whose seed
 // is the element's one affine inverse). The affine seed is exact for an affine image and off by
 // O(h^2) for a curved one, h the element's size: a full-sensor quad8 with midside nodes at 45 %
-// starts 30 px from its root and needs three evaluations. Here the sensor is cut into cells of
+// starts up to 80 px from its root and needs three evaluations. Here the sensor is cut into cells of
 // kSeedCellPx ideal pixels, fixed in sensor coordinates; the inverse map is solved exactly at the
 // cell corners (the lattice nodes), and each cell gets the affine map fitted to its four corner
-// roots. Its error is O(kSeedCellPx^2) instead: the same element starts within a hundredth of a
-// pixel and needs two evaluations.
+// roots. Its error is O(kSeedCellPx^2) instead: the same element starts 0.03 px from its root on
+// average (0.12 px at worst) and needs two evaluations.
 //
 // The seed of a sample depends only on the element and on which cell the sample lies in, not on
 // the tile, the overlap box or the thread, so images stay bit-identical for any tile size and
