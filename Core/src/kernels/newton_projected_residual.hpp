@@ -10,6 +10,7 @@
 
 #include <dicraster/inverse_map.hpp>
 
+#include <algorithm>
 #include <array>
 
 namespace dicraster::detail {
@@ -85,6 +86,29 @@ HullRow hullRow(const PreparedElement<T>& el, bool use_fan) {
     return row;
 }
 
+// The SIMD hull pass over a regular grid's box: each row to compactHullRow whole, or, with a seed
+// lattice, in segments of one lattice cell each, whose seed map the row then takes.
+inline void simdHullPass(HullRow row, const SampleBox& o, const SeedLattice* lattice, TileScratch& s) {
+    auto pass = [&](int i0, int i1, int j) {
+        const std::size_t t = s.index(i0, j);
+        compactHullRow(row, s.samples.qx.data() + t, s.samples.qy.data() + t, s.samples.xn.data() + t,
+                       s.samples.yn.data() + t, static_cast<std::size_t>(i1 - i0), t, s.batch);
+    };
+    for (int j = o.y0; j < o.y1; ++j) {
+        if (!lattice) {
+            pass(o.x0, o.x1, j);
+            continue;
+        }
+        const int cell_row = seedCell(s.samples.qy[s.index(o.x0, j)]) - lattice->firstRow();
+        for (int a = 0; a < lattice->columns(); ++a) {
+            const int i0 = lattice->segmentBegin(a), i1 = lattice->segmentBegin(a + 1);
+            if (i0 >= i1) continue;
+            std::copy_n(lattice->cellMap(a, cell_row), 6, row.seed);
+            pass(i0, i1, j);
+        }
+    }
+}
+
 // x . (x_xi x x_eta) at a parent point: < 0 where the surface faces the camera.
 template <ElementType G>
 double facing(const ClipNodes<G>& c, double xi, double eta) {
@@ -126,29 +150,9 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
     // the element's affine map.
     SeedLattice& lattice = s.lattice;
     const bool lattice_on = !map && !folded && lattice.build(el, clip, s.samples, o.x0, o.y0, o.x1, o.y1, settings);
-    // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar),
-    // in segments of one lattice cell each, whose seed map the row takes.
+    // Every sample valid: whole rows go to the SIMD hull pass (a sub-cell's box test stays scalar).
     const bool simd_hull = simd && s.samples.regular && !box_test;
-    if (simd_hull) {
-        HullRow row = hullRow(el, use_fan);
-        for (int j = o.y0; j < o.y1; ++j) {
-            const std::size_t t = s.index(o.x0, j);
-            if (!lattice_on) {
-                compactHullRow(row, s.samples.qx.data() + t, s.samples.qy.data() + t, s.samples.xn.data() + t,
-                               s.samples.yn.data() + t, static_cast<std::size_t>(o.x1 - o.x0), t, batch);
-                continue;
-            }
-            const int cell_row = seedCell(s.samples.qy[t]) - lattice.firstRow();
-            for (int a = 0; a < lattice.columns(); ++a) {
-                const int i0 = lattice.segmentBegin(a), i1 = lattice.segmentBegin(a + 1);
-                if (i0 >= i1) continue;
-                std::copy_n(lattice.cellMap(a, cell_row), 6, row.seed);
-                const std::size_t u = s.index(i0, j);
-                compactHullRow(row, s.samples.qx.data() + u, s.samples.qy.data() + u, s.samples.xn.data() + u,
-                               s.samples.yn.data() + u, static_cast<std::size_t>(i1 - i0), u, batch);
-            }
-        }
-    }
+    if (simd_hull) simdHullPass(hullRow(el, use_fan), o, lattice_on ? &lattice : nullptr, s);
     if (!simd_hull) {
         s.forEachSample(o.x0, o.y0, o.x1, o.y1, [&](std::size_t t, double qx, double qy) {
             if (use_fan && !insideFan(el.hull, qx, qy)) return;
