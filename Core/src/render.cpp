@@ -424,6 +424,13 @@ MemoryEstimate estimateMemory(const Scene& scene, const std::vector<Camera>& cam
 
 namespace {
 std::once_flag simd_target_from_environment;
+
+// Highway's names of the targets it dispatches to now, best first.
+std::vector<std::string> dispatchedTargetNames() {
+    std::vector<std::string> names;
+    for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
+    return names;
+}
 std::atomic<bool> simd_target_chosen{false};  // restrictSimdTarget was called: it wins over the environment
 
 // DICRASTER_SIMD_TARGET (avx3, avx2 or sse4) restricts the dispatch as restrictSimdTarget does, for
@@ -442,15 +449,12 @@ void applySimdTargetFromEnvironment() {
 
 std::vector<std::string> simdTargets() {
     applySimdTargetFromEnvironment();
-    std::vector<std::string> names;
-    for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
-    return names;
+    return dispatchedTargetNames();
 }
 
 std::string activeSimdTarget() {
-    applySimdTargetFromEnvironment();
-    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
-    return targets.empty() ? std::string("none") : std::string(hwy::TargetName(targets.front()));
+    const std::vector<std::string> names = simdTargets();
+    return names.empty() ? std::string("none") : names.front();
 }
 
 void restrictSimdTarget(const std::string& name) {
@@ -472,8 +476,8 @@ void restrictSimdTarget(const std::string& name) {
     const std::int64_t available = hwy::SupportedTargets() & HWY_TARGETS;
     if (!(available & bit)) {
         std::string have;
-        for (std::int64_t t : hwy::SupportedAndGeneratedTargets())  // not simdTargets(): it may be calling us
-            have += (have.empty() ? "" : ", ") + std::string(hwy::TargetName(t));
+        for (const std::string& t : dispatchedTargetNames())  // not simdTargets(): it may be calling us
+            have += (have.empty() ? "" : ", ") + t;
         throw InputError("SIMD target '" + name + "' is not available on this machine or in this build (it has: " +
                          have + ")");
     }

@@ -27,8 +27,6 @@ struct TileGrid {
     void pixels(int t, int& x0, int& y0, int& x1, int& y1) const;
 };
 
-// Ideal raster (q) and normalised (x_n) coordinates of every sub-sample of one tile, and whether
-// the inverse camera chain succeeded there. Row-major over the tile's sub-samples.
 // Entries past the end of every per-sample tile buffer (TileSamples' positions, TileScratch's
 // depth, winner, parent coordinates and values). The SIMD row kernels load and store whole vectors
 // (at most 8 doubles, AVX-512) instead of masked ones, whose stores AVX2 cores, AMD's above all,
@@ -36,6 +34,8 @@ struct TileGrid {
 // back what it read where no lane is taken.
 inline constexpr std::size_t kLanePad = 8;
 
+// Ideal raster (q) and normalised (x_n) coordinates of every sub-sample of one tile, and whether
+// the inverse camera chain succeeded there. Row-major over the tile's sub-samples.
 struct TileSamples {
     int gx0 = 0, gy0 = 0;  // global index of the first sub-sample
     int nx = 0, ny = 0;    // sub-samples per row / column

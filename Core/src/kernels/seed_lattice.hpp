@@ -59,7 +59,6 @@ public:
     template <ElementType T, ElementType G>
     bool build(const PreparedElement<T>& el, const ClipNodes<G>& clip, const TileSamples& samples, int x0, int y0,
                int x1, int y1, const NewtonSettings& settings) {
-        active_ = false;
         if (!samples.regular || x0 >= x1 || y0 >= y1) return false;
         if (el.box.x1 - el.box.x0 < 2.0 * kSeedCellPx && el.box.y1 - el.box.y0 < 2.0 * kSeedCellPx) return false;
         const auto at = [&](int i, int j) { return static_cast<std::size_t>(j) * samples.nx + i; };
@@ -108,23 +107,19 @@ public:
         segment_begin_.assign(static_cast<std::size_t>(cols_) + 1, x1);
         for (int i = x1 - 1; i >= x0; --i) segment_begin_[seedCell(samples.qx[at(i, y0)]) - a0_] = i;
         for (int a = cols_ - 1; a >= 0; --a) segment_begin_[a] = std::min(segment_begin_[a], segment_begin_[a + 1]);
-        active_ = true;
         return true;
     }
 
-    bool active() const { return active_; }
     // The seed map of the cell holding ideal raster position (qx, qy); one the box reaches.
     const double* map(double qx, double qy) const { return cellMap(seedCell(qx) - a0_, seedCell(qy) - b0_); }
     // The same by cell index relative to the box's first cell (0 <= a < cols, 0 <= b < rows).
     const double* cellMap(int a, int b) const { return &maps_[(static_cast<std::size_t>(b) * cols_ + a) * 6]; }
-    int firstColumn() const { return a0_; }
     int firstRow() const { return b0_; }
     int columns() const { return cols_; }
     // The first sample index x of cell column a's segment of a row (a = columns(): the box's end).
     int segmentBegin(int a) const { return segment_begin_[static_cast<std::size_t>(a)]; }
 
 private:
-    bool active_ = false;
     int a0_ = 0, b0_ = 0, cols_ = 0, rows_ = 0;
     std::vector<double> root_xi_, root_eta_, maps_;
     std::vector<char> root_ok_;

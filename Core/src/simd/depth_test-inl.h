@@ -10,7 +10,7 @@
 
 #include <hwy/highway.h>
 
-#include "sensor.hpp"  // kLanePad
+#include "simd/whole_vector_stores-inl.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -19,34 +19,24 @@ HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-static_assert(HWY_MAX_BYTES / sizeof(double) <= kLanePad, "a whole vector must fit in a tile buffer's padding");
-
 // The lanes of `inside` (a subset of the row's first lanes) nearer than depth_in (+inf where null:
 // no depth test in this tile) take depth z (stored where depth_out is not null), parent coordinate
 // (xi, eta) and overlap `winner`, at offset i of the row. False when no lane wins. Whole vectors
-// are loaded and stored, the lanes not won written back as they were read (the tile buffers are
-// padded by kLanePad, sensor.hpp): AVX2's masked stores cost a dozen cycles or more on AMD cores.
+// are stored (whole_vector_stores-inl.h), the lanes not won as they were.
 template <class D, class M, class V = hn::Vec<D>>
 HWY_INLINE bool keepNearest(D d, M inside, V z, V xi, V eta, V winner, std::size_t i, const double* depth_in,
                             double* depth_out, double* xi_p, double* eta_p, std::int32_t* winner_p) {
     const V bound = depth_in ? hn::LoadU(d, depth_in + i) : hn::Inf(d);
     const auto win = hn::And(inside, hn::Lt(z, bound));
     if (hn::AllFalse(d, win)) return false;
-    const hn::Rebind<std::int32_t, D> di;
-    if (hn::AllTrue(d, win)) {  // the common case inside an element: nothing to keep, nothing to read
-        if (depth_out) hn::StoreU(z, d, depth_out + i);
-        hn::StoreU(xi, d, xi_p + i);
-        hn::StoreU(eta, d, eta_p + i);
-        hn::StoreU(hn::DemoteTo(di, winner), di, winner_p + i);
-        return true;
-    }
-    // depth_in, where not null, is depth_out's buffer: `bound` holds what it had.
-    if (depth_out) hn::StoreU(hn::IfThenElse(win, z, depth_in ? bound : hn::LoadU(d, depth_out + i)), d, depth_out + i);
-    hn::StoreU(hn::IfThenElse(win, xi, hn::LoadU(d, xi_p + i)), d, xi_p + i);
-    hn::StoreU(hn::IfThenElse(win, eta, hn::LoadU(d, eta_p + i)), d, eta_p + i);
+    const bool all = hn::AllTrue(d, win);  // inside an element: nothing to keep, nothing to read
+    if (depth_out) storeTaken(d, win, all, z, depth_out + i);
+    storeTaken(d, win, all, xi, xi_p + i);
+    storeTaken(d, win, all, eta, eta_p + i);
     // Winner indices are int32 beside double lanes: merge as doubles (exact for any int32), narrow.
-    const V old = hn::PromoteTo(d, hn::LoadU(di, winner_p + i));
-    hn::StoreU(hn::DemoteTo(di, hn::IfThenElse(win, winner, old)), di, winner_p + i);
+    const hn::Rebind<std::int32_t, D> di;
+    const V merged = all ? winner : hn::IfThenElse(win, winner, hn::PromoteTo(d, hn::LoadU(di, winner_p + i)));
+    hn::StoreU(hn::DemoteTo(di, merged), di, winner_p + i);
     return true;
 }
 

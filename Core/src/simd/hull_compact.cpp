@@ -5,17 +5,14 @@
 
 #include <hwy/highway.h>
 
-#include "sensor.hpp"  // kLanePad
-
 #include "simd/hull_compact.hpp"
+#include "simd/whole_vector_stores-inl.h"
 
 #include <algorithm>
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
-
-static_assert(HWY_MAX_BYTES / sizeof(double) <= kLanePad, "a whole vector must fit in a tile buffer's padding");
 
 void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, const double* xn_p, const double* yn_p,
                     std::size_t n, std::size_t first, NewtonBatch& batch) {
@@ -72,24 +69,16 @@ void CompactHullRow(const HullRow& h, const double* qx_p, const double* qy_p, co
         const auto index = hn::Iota(du, static_cast<std::uint64_t>(first + i));
         auto* sample = reinterpret_cast<std::uint64_t*>(batch.sample.data()) + count;
         // Whole vectors may be written past `count`: NewtonBatch keeps kPad entries of room.
+        // Every sample of the vector passes (the common case inside an element, and every vector
+        // when the box lies inside the hull): stored as it is, not through five compressions, which
+        // cost AVX2 about as much as the Newton solve of a full-sensor element.
         const std::size_t passed = hn::CountTrue(d, pass);
-        if (passed == std::min(L, n - i)) {
-            // Every sample of the vector passes (the common case inside an element, and every
-            // vector when the box lies inside the hull): the lanes are already in order, so plain
-            // stores, not five compressions, whose table look-ups and permutes cost AVX2 about as
-            // much as the Newton solve of a full-sensor element.
-            hn::StoreU(xi, d, batch.xi.data() + count);
-            hn::StoreU(eta, d, batch.eta.data() + count);
-            hn::StoreU(hn::LoadU(d, xn_p + i), d, batch.xn.data() + count);
-            hn::StoreU(hn::LoadU(d, yn_p + i), d, batch.yn.data() + count);
-            hn::StoreU(index, du, sample);
-        } else {
-            hn::CompressStore(xi, pass, d, batch.xi.data() + count);
-            hn::CompressStore(eta, pass, d, batch.eta.data() + count);
-            hn::CompressStore(hn::LoadU(d, xn_p + i), pass, d, batch.xn.data() + count);
-            hn::CompressStore(hn::LoadU(d, yn_p + i), pass, d, batch.yn.data() + count);
-            hn::CompressStore(index, hn::RebindMask(du, pass), du, sample);
-        }
+        const bool all = passed == std::min(L, n - i);
+        storeCompacted(d, pass, all, xi, batch.xi.data() + count);
+        storeCompacted(d, pass, all, eta, batch.eta.data() + count);
+        storeCompacted(d, pass, all, hn::LoadU(d, xn_p + i), batch.xn.data() + count);
+        storeCompacted(d, pass, all, hn::LoadU(d, yn_p + i), batch.yn.data() + count);
+        storeCompacted(du, hn::RebindMask(du, pass), all, index, sample);
         count += passed;
     }
     batch.count = count;

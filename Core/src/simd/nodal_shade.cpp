@@ -5,17 +5,14 @@
 
 #include <hwy/highway.h>
 
-#include "sensor.hpp"  // kLanePad
-
 #include "simd/nodal_shade.hpp"
+#include "simd/whole_vector_stores-inl.h"
 
 #include <algorithm>
 
 HWY_BEFORE_NAMESPACE();
 namespace dicraster::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
-
-static_assert(HWY_MAX_BYTES / sizeof(double) <= kLanePad, "a whole vector must fit in a tile buffer's padding");
 
 using D = hn::ScalableTag<double>;
 using V = hn::Vec<D>;
@@ -76,7 +73,7 @@ HWY_INLINE void shadeRow(const double* attr, const double* xi_p, const double* e
     const std::size_t L = hn::Lanes(d);
     const V kv = hn::Set(d, static_cast<double>(k));  // winners compared as doubles: exact for int32
     for (std::size_t i = 0; i < n; i += L) {
-        // Whole vectors of the padded tile buffers (kLanePad, sensor.hpp), as keepNearest.
+        // Whole vectors of the padded tile buffers (kLanePad, sensor.hpp).
         const auto m = hn::And(hn::FirstN(d, n - i), hn::Eq(hn::PromoteTo(d, hn::LoadU(di, winner_p + i)), kv));
         if (hn::AllFalse(d, m)) continue;
         V N[nodes];
@@ -84,7 +81,7 @@ HWY_INLINE void shadeRow(const double* attr, const double* xi_p, const double* e
         // Accumulated from zero in node order, as the scalar reference sums.
         V v = hn::Zero(d);
         for (int q = 0; q < nodes; ++q) v = hn::Add(v, hn::Mul(N[q], hn::Set(d, attr[q])));
-        hn::StoreU(hn::AllTrue(d, m) ? v : hn::IfThenElse(m, v, hn::LoadU(d, value_p + i)), d, value_p + i);
+        storeTaken(d, m, hn::AllTrue(d, m), v, value_p + i);
     }
 }
 
@@ -115,15 +112,10 @@ HWY_INLINE std::size_t uvRow(const double* attr, const double* xi_p, const doubl
         const auto index = hn::Iota(du, static_cast<std::uint64_t>(first + i));
         auto* sample = reinterpret_cast<std::uint64_t*>(sample_p) + count;
         const std::size_t won = hn::CountTrue(d, m);
-        if (won == std::min(L, n - i)) {  // every lane k's, in order: no compression (hull_compact.cpp)
-            hn::StoreU(u, d, u_p + count);
-            hn::StoreU(v, d, v_p + count);
-            hn::StoreU(index, du, sample);
-        } else {
-            hn::CompressStore(u, m, d, u_p + count);
-            hn::CompressStore(v, m, d, v_p + count);
-            hn::CompressStore(index, hn::RebindMask(du, m), du, sample);
-        }
+        const bool all = won == std::min(L, n - i);  // every lane of the row k's: already in order
+        storeCompacted(d, m, all, u, u_p + count);
+        storeCompacted(d, m, all, v, v_p + count);
+        storeCompacted(du, hn::RebindMask(du, m), all, index, sample);
         count += won;
     }
     return count;
