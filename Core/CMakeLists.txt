@@ -10,6 +10,7 @@ add_library(DICRasterCore
   src/element.cpp
   src/distortion.cpp
   src/camera.cpp
+  src/camera_rig.cpp
   src/texture.cpp
   src/shader.cpp
   src/mesh.cpp

@@ -1,6 +1,7 @@
 add_executable(dicraster-core-tests
   test_elements.cpp
   test_camera.cpp
+  test_camera_rig.cpp
   test_distortion_models.cpp
   test_texture.cpp
   test_render.cpp
