@@ -7,6 +7,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/DICRasterParaView.cmake)
 set(dicraster_python_files
   dicraster/__init__.py
   dicraster/__main__.py
+  dicraster/calibration.py
   dicraster/cli.py
   dicraster/distribute.py
   dicraster/groundtruth.py

@@ -11,7 +11,8 @@
 3. Writes, per camera and frame k, <cam>_<k>.tiff (8-bit) and the truth displacement_px as two
    32-bit float TIFFs <cam>_<k>_u.tiff and _v.tiff (pixels along image columns and rows, NaN off
    the specimen; Deflate-compressed, which the NaN background makes about 5x smaller); one
-   OpenCV calibration YAML per camera and stereo.yaml for the rig (K1 D1 K2 D2 R T E F); and,
+   OpenCV calibration YAML per camera and stereo.yaml for the rig (K1 D1 K2 D2 R T E F), the same
+   rig as stereo_pyvale.csv (pyvale.calib.loadtxt's file, dicraster.calibration); and,
    with --subsets STEP, the ground truth at subset centres (dicraster.groundtruth) per camera.
    Single-channel float TIFF because every DIC code, OpenCV (imread IMREAD_UNCHANGED -> CV_32F),
    MATLAB and ImageJ read it, and float32 resolves 1e-7 px at these displacements; a 2-sample
@@ -33,7 +34,7 @@ from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkIOImage import vtkTIFFWriter
 
 import dicraster
-from dicraster import groundtruth, platehole
+from dicraster import calibration, groundtruth, platehole
 from dicraster.images import temporary_name, to_grey_levels
 from dicraster.readers import captured_stderr
 
@@ -132,6 +133,8 @@ def render(args, out):
         files.append(path)
     files.append(groundtruth.write_stereo_calibration(os.path.join(out, "stereo.yaml"),
                                                       *cameras))
+    files.append(calibration.write_pyvale_calibration(os.path.join(out, "stereo_pyvale.csv"),
+                                                      *cameras))
     times = dicraster.readers.time_steps_of(filt)
     t_setup = time.perf_counter() - t_start
     t_render = t_write = 0.0
@@ -189,7 +192,8 @@ def main(argv=None):
           f"{r['total'] / r['images']:.3f} s per image all in; "
           f"{mpx / r['render']:.1f} MPx/s rendering, {mpx / r['total']:.1f} MPx/s overall")
     print(f"files: {len(r['files'])} ({size:.0f} MiB) in {out}")
-    print(f"  {os.path.basename(r['files'][0])}  cam0.yaml cam1.yaml stereo.yaml  "
+    print(f"  {os.path.basename(r['files'][0])}  cam0.yaml cam1.yaml stereo.yaml "
+          "stereo_pyvale.csv  "
           f"cam<i>_<frame>.tiff" + ("  cam<i>_<frame>_u.tiff _v.tiff" if not args.no_truth
                                     else "") + ("  cam<i>_subsets.npz" if r["subsets"] else ""))
     return 0

@@ -334,7 +334,7 @@ def test_demo_driver_writes_the_sequence(tmp_path, capsys):
     assert "MPx/s" in printed and str(tmp_path) in printed
     names = set(os.listdir(tmp_path))
     expected = {"plate_with_hole_quad8.e", "cam0.yaml", "cam1.yaml", "stereo.yaml",
-                "cam0_subsets.npz", "cam1_subsets.npz"}
+                "stereo_pyvale.csv", "cam0_subsets.npz", "cam1_subsets.npz"}
     expected |= {f"cam{i}_{k:04d}{s}.tiff" for i in (0, 1) for k in range(3)
                  for s in ("", "_u", "_v")}
     assert names == expected
