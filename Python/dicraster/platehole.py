@@ -46,7 +46,7 @@ import numpy as np
 
 VTK_QUADRATIC_TRIANGLE = 22
 VTK_QUADRATIC_QUAD = 23
-DISPLACEMENT = "DISP"  # the Exodus nodal variable DISP_X/Y/Z; vtkExodusIIReader calls it DISP
+DISPLACEMENT = "DISP"  # the Exodus nodal variables DISPX/Y/Z; vtkExodusIIReader calls them DISP
 
 
 @dataclass(frozen=True)
@@ -258,8 +258,9 @@ def time_series(plate=PlateWithHole(), element="quad8"):
 
 def write_exodus(path, plate=PlateWithHole(), element="quad8"):
     """Writes the example as an Exodus II file: one element block (id 1) of QUAD8 or TRI6
-    elements, the reference coordinates (doubles), and the nodal variable DISP (DISP_X, DISP_Y,
-    DISP_Z) at every time step t_k = k / (frames - 1). Returns `path`."""
+    elements, the reference coordinates (doubles), and the nodal variable DISP (DISPX, DISPY,
+    DISPZ, vtkExodusIIWriter's names for its components) at every time step t_k = k / (frames -
+    1). Returns `path`."""
     import os
 
     from vtkmodules.vtkIOExodus import vtkExodusIIWriter
