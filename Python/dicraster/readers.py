@@ -6,17 +6,25 @@ displacement to the points by default (ApplyDisplacements on): fed to the filter
 the displacement array, the deformation would be applied twice. read_mesh() switches that off.
 Series of .vtu/.vtp files (.pvd, .series) must likewise hold reference points and a displacement
 array, as MOOSE's and most solvers' outputs do.
+
+Precision: every path delivers the coordinates (and the nodal arrays) in the precision the file
+stores them in, float64 when it has doubles, and warns (UserWarning) where the file itself stores
+them as float32 (rounded to about 6e-8 relative before the double-precision engine sees them).
+VTK's XML and legacy readers keep the stored type; vtkExodusIIReader does not (it rounds the
+coordinates to float, keeping the nodal variables double), see ExodusCoordinates.
 """
 import contextlib
 import json
 import os
 import sys
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
 from vtkmodules.util import numpy_support
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import (vtkCompositeDataSet, vtkDataObjectTreeIterator,
                                            vtkDataSet, vtkUnstructuredGrid)
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
@@ -52,6 +60,149 @@ def captured_stderr(sink):
 EXODUS_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
 
 
+class ExodusCoordinates:
+    """The node coordinates of an Exodus II file in the type the file stores them in, read through
+    VTK's netCDF reader (an Exodus II file is a netCDF file: coordx, coordy, coordz over
+    num_nodes), to replace vtkExodusIIReader's float32 points.
+
+    Why not ParaView 5.11's vtkIOSSReader, which keeps doubles? It differs from vtkExodusIIReader
+    in what the rest of the package relies on: it applies the displacements by default, names its
+    id arrays differently, and on a truncated file advertises only the time steps it can read
+    (vtkExodusIIReader reads the missing ones as 0, which check_time_steps reports as truncation).
+    So vtkExodusIIReader keeps giving the blocks, cells (its node orders), variables and time
+    steps, and only its points are replaced: each leaf's point k is the file's node
+    ImplicitNodeId[k] - 1 (vtkExodusIIReader's 1-based file index of the node), checked against
+    the reader's float points (they must be these doubles rounded to float)."""
+
+    def __init__(self, path):
+        self.path = path
+        self.xyz = None       # n x 3 float64, or None where the coordinates could not be read
+        self.stored = None    # the file's coordinate type: "float64", "float32" or None
+        self.problem = None   # why they could not be read (the points then stay float32)
+        self._read()
+
+    def _read(self):
+        from vtkmodules.vtkIONetCDF import vtkNetCDFReader
+
+        reader = vtkNetCDFReader()
+        reader.SetFileName(self.path)
+        lines = []
+        errors = ErrorCollector(reader)
+        try:
+            with captured_stderr(lines):
+                reader.UpdateMetaData()
+                names = [reader.GetVariableArrayName(i)
+                         for i in range(reader.GetNumberOfVariableArrays())]
+                axes = [n for n in ("coordx", "coordy", "coordz") if n in names]
+                if "coordx" not in axes or "coordy" not in axes:
+                    self.problem = "no coordx/coordy variables (an old single 'coord' layout?)"
+                    return
+                for n in names:
+                    reader.SetVariableArrayStatus(n, 1 if n in axes else 0)
+                reader.SetDimensions("(num_nodes)")
+                reader.Update()
+        finally:
+            errors.close()
+        out = reader.GetOutputDataObject(0)
+        arrays = [out.GetPointData().GetArray(n) if out is not None else None for n in axes]
+        if errors.messages or any(a is None for a in arrays):
+            self.problem = (errors.messages or lines or ["the netCDF reader read nothing"])[0]
+            return
+        columns = [numpy_support.vtk_to_numpy(a) for a in arrays]
+        self.stored = "float32" if any(c.dtype == np.float32 for c in columns) else \
+            str(np.result_type(*columns))
+        if len(columns) == 2:  # a 2-D mesh: z = 0
+            columns.append(np.zeros_like(columns[0]))
+        self.xyz = np.column_stack([c.astype(np.float64) for c in columns])
+
+    def apply(self, leaf):
+        """A shallow copy of the Exodus reader's leaf with the file's coordinates as its points
+        (float64 when the file stores doubles) and without the ImplicitNodeId array."""
+        copy = leaf.NewInstance()
+        copy.ShallowCopy(leaf)
+        pd = copy.GetPointData()
+        ids = pd.GetArray(IMPLICIT_NODE_ID)
+        pd.RemoveArray(IMPLICIT_NODE_ID)
+        if self.xyz is None or ids is None or leaf.GetPoints() is None:
+            return copy
+        index = numpy_support.vtk_to_numpy(ids).astype(np.int64) - 1
+        if index.size and (index.min() < 0 or index.max() >= len(self.xyz)):
+            raise MeshError(f"{self.path}: node ids outside the file's {len(self.xyz)} nodes")
+        xyz = self.xyz[index]
+        rounded = numpy_support.vtk_to_numpy(leaf.GetPoints().GetData())
+        if rounded.shape != xyz.shape or not np.array_equal(xyz.astype(rounded.dtype), rounded):
+            raise MeshError(f"{self.path}: the coordinates read in double precision are not the "
+                            "Exodus reader's (a file the two readers see differently)")
+        points = vtkPoints()
+        points.SetData(numpy_support.numpy_to_vtk(np.ascontiguousarray(xyz), deep=1))
+        copy.SetPoints(points)
+        return copy
+
+
+IMPLICIT_NODE_ID = "ImplicitNodeId"  # vtkExodusIIReader's 1-based file index of each node
+
+
+def _warn_single_precision(path, what):
+    warnings.warn(f"{path}: the file stores {what} as float32, so they are rounded to about "
+                  "6e-8 relative (1e-4 px at a few thousand px across a mesh) before the "
+                  "double-precision renderer sees them; write the file in double precision "
+                  "(Float64) for exact reference geometry", UserWarning, stacklevel=3)
+
+
+def single_precision_arrays(data):
+    """What of a mesh data object (a dataset or a composite's leaves) is float32: "coordinates"
+    and the names of float32 point arrays, in order, without repeats."""
+    from vtkmodules.vtkCommonCore import VTK_FLOAT
+
+    leaves = []
+    if isinstance(data, vtkCompositeDataSet):
+        it = vtkDataObjectTreeIterator()
+        it.SetDataSet(data)
+        it.VisitOnlyLeavesOn()
+        it.SkipEmptyNodesOn()
+        it.InitTraversal()
+        while not it.IsDoneWithTraversal():
+            leaves.append(it.GetCurrentDataObject())
+            it.GoToNextItem()
+    elif data is not None:
+        leaves.append(data)
+    found = []
+    for leaf in leaves:
+        points = leaf.GetPoints() if hasattr(leaf, "GetPoints") else None
+        if points is not None and points.GetDataType() == VTK_FLOAT \
+                and "coordinates" not in found:
+            found.append("coordinates")
+        pd = leaf.GetPointData() if hasattr(leaf, "GetPointData") else None
+        for k in range(pd.GetNumberOfArrays() if pd is not None else 0):
+            a = pd.GetArray(k)
+            if a is not None and a.GetDataType() == VTK_FLOAT and a.GetName() not in found:
+                found.append(a.GetName())
+    return found
+
+
+def _describe_single(found):
+    arrays = [n for n in found if n != "coordinates"]
+    parts = (["its point coordinates"] if "coordinates" in found else []) + \
+        ([f"the point array{'s' if len(arrays) > 1 else ''} {', '.join(arrays)}"] if arrays else [])
+    return " and ".join(parts)
+
+
+def _warn_after_reading(reader, path):
+    """Warns once, after `reader` (a VTK XML or legacy reader) has read `path`, when what it read
+    is float32 in the file (these readers keep the stored type)."""
+    state = {"done": False}
+
+    def check(obj, event):
+        if state["done"]:
+            return
+        found = single_precision_arrays(obj.GetOutputDataObject(0))
+        state["done"] = True
+        if found:
+            _warn_single_precision(path, _describe_single(found))
+
+    reader.AddObserver("EndEvent", check)
+
+
 def _exodus_reader(path):
     from vtkmodules.vtkIOExodus import vtkExodusIIReader
 
@@ -77,9 +228,20 @@ def _exodus_reader(path):
     reader.ApplyDisplacementsOff()
     reader.SetAllArrayStatus(vtkExodusIIReader.NODAL, 1)
     errors.close()
+    # Doubles from file to pixel: vtkExodusIIReader's points are float; ExodusCoordinates puts
+    # the file's own coordinates in their place, leaf by leaf, through its ImplicitNodeId array.
+    reader.GenerateImplicitNodeIdArrayOn()
+    coordinates = ExodusCoordinates(path)
+    if coordinates.stored == "float32":
+        _warn_single_precision(path, "its coordinates (and nodal variables)")
+    elif coordinates.xyz is None:
+        warnings.warn(f"{path}: the coordinates could not be read in double precision "
+                      f"({coordinates.problem}); they are vtkExodusIIReader's float32 ones",
+                      UserWarning, stacklevel=3)
     merge = MergeBlocks()
     merge.SetInputConnection(reader.GetOutputPort())
     merge.reader = reader  # keeps the reader reachable from what read_mesh returns
+    merge.coordinates = coordinates
     return merge
 
 
@@ -97,6 +259,7 @@ def _xml_or_legacy_reader(path, ext):
         reader.ReadAllVectorsOn()
         reader.ReadAllTCoordsOn()
         reader.ReadAllFieldsOn()
+    _warn_after_reading(reader, path)
     return reader
 
 
@@ -159,6 +322,7 @@ class MergeBlocks(VTKPythonAlgorithmBase):
     def __init__(self):
         super().__init__(nInputPorts=1, inputType="vtkDataObject", nOutputPorts=1,
                          outputType="vtkUnstructuredGrid")
+        self.coordinates = None  # ExodusCoordinates for vtkExodusIIReader's leaves
 
     def RequestData(self, request, inInfo, outInfo):
         from vtkmodules.vtkFiltersCore import vtkAppendFilter
@@ -183,6 +347,13 @@ class MergeBlocks(VTKPythonAlgorithmBase):
             return 0
         if not leaves:
             return 1
+        if self.coordinates is not None:
+            try:
+                leaves = [self.coordinates.apply(leaf) for leaf in leaves]
+            except MeshError as e:  # reported like a VTK error (ErrorCollector), no output
+                from vtkmodules.vtkCommonCore import vtkCommand
+                self.InvokeEvent(vtkCommand.ErrorEvent, str(e))
+                return 0
         append = vtkAppendFilter()
         append.MergePointsOff()
         for leaf in leaves:
