@@ -9,11 +9,13 @@ set(paraview_classes       # ParaView-facing convenience classes (stereo set-up 
   vtkDICCameraImages)
 set(private_sources        # non-wrapped .cxx files
   vtkDICCameraOpenCV.cxx
+  vtkDICCameraRigConversion.cxx
   vtkDICImageConversion.cxx
   vtkDICSceneConversion.cxx
   vtkDICSensorModelConversion.cxx)
 set(private_headers
   vtkDICCameraInternal.h
+  vtkDICCameraRigConversion.h
   vtkDICCameraRotation.h
   vtkDICImageConversion.h
   vtkDICSceneConversion.h

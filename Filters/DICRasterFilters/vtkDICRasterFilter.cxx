@@ -1,6 +1,7 @@
 #include "vtkDICRasterFilter.h"
 #include "vtkDICCamera.h"
 #include "vtkDICCameraInternal.h"
+#include "vtkDICCameraRigConversion.h"
 #include "vtkDICImageConversion.h"
 #include "vtkDICSceneConversion.h"
 #include "vtkDICSensorModelConversion.h"
@@ -10,11 +11,14 @@
 #include "vtkCompositeDataSet.h"
 #include "vtkDataObject.h"
 #include "vtkDataSet.h"
+#include "vtkExecutive.h"
+#include "vtkMath.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkObjectFactory.h"
+#include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkWeakPointer.h"
@@ -113,6 +117,20 @@ std::string CameraName(Camera* camera, int index)
 }
 
 std::string LeafName(vtkCompositeDataIterator* it)
+// Block names must tell the images apart: cameras sharing a name (vtkDICCamera's default is
+// "camera") get their index appended.
+void TellApart(std::vector<std::string>& names)
+{
+  const std::vector<std::string> given = names;
+  for (std::size_t i = 0; i < names.size(); ++i)
+  {
+    if (std::count(given.begin(), given.end(), given[i]) > 1)
+    {
+      names[i] = given[i] + std::to_string(i);
+    }
+  }
+}
+
 {
   if (it->HasCurrentMetaData())
   {
@@ -150,10 +168,85 @@ private:
 }
 
 vtkDICRasterFilter::vtkDICRasterFilter()
+namespace
+{
+// The centre of the input's point bounds (the reference configuration); empty without points.
+std::optional<dicraster::Vec3> BoundsCentre(vtkDataObject* input)
+{
+  double bounds[6];
+  vtkMath::UninitializeBounds(bounds);
+  if (auto* dataSet = vtkDataSet::SafeDownCast(input))
+  {
+    if (dataSet->GetNumberOfPoints() > 0)
+    {
+      dataSet->GetBounds(bounds);
+    }
+  }
+  else if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+  {
+    composite->GetBounds(bounds);
+  }
+  if (!vtkMath::AreBoundsInitialized(bounds))
+  {
+    return std::nullopt;
+  }
+  return dicraster::Vec3(0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
+    0.5 * (bounds[4] + bounds[5]));
+}
+
+// Port 1: every camera's rig at the depth of the input's centre, or nothing while a camera is
+// invalid (RequestData reports it).
+void FillCameraRig(vtkDICRasterFilter* self, vtkDataObject* input, vtkPolyData* rig)
+{
+  if (!rig)
+  {
+    return;
+  }
+  rig->Initialize();
+  std::vector<dicraster::Camera> cameras;
+  std::vector<std::string> names;
+  for (int i = 0; i < self->GetNumberOfCameras(); ++i)
+  {
+    auto camera = dicraster_vtk::ToCoreCamera(self->GetCamera(i));
+    if (!camera)
+    {
+      return;
+    }
+    cameras.push_back(std::move(*camera));
+    names.push_back(CameraName(self->GetCamera(i), i));
+  }
+  TellApart(names);
+  dicraster_vtk::ToVTKCameraRig(cameras, names, BoundsCentre(input), rig);
+}
+
+// DATA_TIME_STEP of output `port`'s data: the input's, else the time requested on that port (so
+// that the pipeline does not execute again for the same request).
+void StampTime(vtkDataObject* input, vtkInformationVector* outputVector, int port)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(port);
+  vtkDataObject* output = outInfo ? outInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
+  if (!output)
+  {
+    return;
+  }
+  vtkInformation* inData = input->GetInformation();
+  const auto time = vtkDataObject::DATA_TIME_STEP();
+  if (inData->Has(time))
+  {
+    output->GetInformation()->Set(time, inData->Get(time));
+  }
+  else if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    output->GetInformation()->Set(
+      time, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
+  }
+}
+}
+
   : Internal(new Internals)
 {
   this->SetNumberOfInputPorts(2);
-  this->SetNumberOfOutputPorts(1);
+  this->SetNumberOfOutputPorts(2); // 0: the images, 1: the camera rig
 }
 
 vtkDICRasterFilter::~vtkDICRasterFilter()
@@ -227,6 +320,21 @@ int vtkDICRasterFilter::FillInputPortInformation(int port, vtkInformation* info)
 }
 
 int vtkDICRasterFilter::RequestInformation(
+int vtkDICRasterFilter::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 1)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPolyData");
+    return 1;
+  }
+  return this->Superclass::FillOutputPortInformation(port, info);
+}
+
+vtkPolyData* vtkDICRasterFilter::GetCameraRigOutput()
+{
+  return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
+}
+
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   // The images are of the mesh's time steps; the texture's (port 1) do not matter.
@@ -248,9 +356,15 @@ int vtkDICRasterFilter::RequestInformation(
 }
 
 int vtkDICRasterFilter::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  // The time asked of the port the request came from (the images or the rig).
+  int port = 0;
+  if (request && request->Has(vtkExecutive::FROM_OUTPUT_PORT()))
+  {
+    port = std::clamp(request->Get(vtkExecutive::FROM_OUTPUT_PORT()), 0, 1);
+  }
+  vtkInformation* outInfo = outputVector->GetInformationObject(port);
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   const auto key = vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP();
   if (outInfo->Has(key))
@@ -288,16 +402,7 @@ bool vtkDICRasterFilter::Internals::Prepare(
     }
     cameras.push_back(std::move(*camera));
   }
-  // Block names must tell the images apart: cameras sharing a name (vtkDICCamera's default is
-  // "camera") get their index appended.
-  const std::vector<std::string> given = names;
-  for (std::size_t i = 0; i < names.size(); ++i)
-  {
-    if (std::count(given.begin(), given.end(), given[i]) > 1)
-    {
-      names[i] = given[i] + std::to_string(i);
-    }
-  }
+  TellApart(names);
 
   dicraster_vtk::ConversionOptions conversion;
   conversion.DisplacementArray = self->DisplacementArrayName ? self->DisplacementArrayName : "";
@@ -560,6 +665,8 @@ int vtkDICRasterFilter::RequestData(
   try
   {
     {
+  FillCameraRig(this, input, vtkPolyData::GetData(outputVector, 1));
+  StampTime(input, outputVector, 1);
       const ScopedSeconds timer(this->LastConversionSeconds);
       if (!Internals::Prepare(this, input, textureImage, prepared))
       {
@@ -679,18 +786,7 @@ int vtkDICRasterFilter::RequestData(
       output->GetMetaData(block)->Set(vtkCompositeDataSet::NAME(), names[block].c_str());
     }
   }
-  vtkInformation* inData = input->GetInformation();
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const auto time = vtkDataObject::DATA_TIME_STEP();
-  if (inData->Has(time))
-  {
-    output->GetInformation()->Set(time, inData->Get(time));
-  }
-  else if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
-  {
-    output->GetInformation()->Set(
-      time, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
-  }
+  StampTime(input, outputVector, 0);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -742,3 +838,8 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
     this->GetCamera(i)->PrintSelf(os, indent.GetNextIndent());
   }
 }
+  if (vtkPolyData* rig = this->GetCameraRigOutput())
+  {
+    os << indent << "CameraRigOutput (port 1): " << rig->GetNumberOfPoints() << " points, "
+       << rig->GetNumberOfLines() << " lines\n";
+  }

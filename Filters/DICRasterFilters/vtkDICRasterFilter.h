@@ -48,8 +48,27 @@
  *   reference) of the material point seen, in pixels, through the full camera model (distortion
  *   included): what a perfect DIC measures. NaN on background.
  *
+ * Output port 1, "Camera Rig": a vtkPolyData of lines showing where the cameras stand and what
+ * they see, in world coordinates. Per camera c, its points (the optical centre -R^T t first) and
+ * lines: the optical axis; the four rays from the centre through the sensor's outer corners,
+ * pixel positions (-1/2, -1/2), (w - 1/2, -1/2), (w - 1/2, h - 1/2), (-1/2, h - 1/2) (pixel
+ * centres are integers), back-projected through the camera's inverse model (for a distorted
+ * camera, through its distorted corners: the inverse distortion); and the sensor's outline, one
+ * closed polyline (curved edges, sampled, for a distorted camera). Rays, axis and outline end at
+ * the same camera depth: that of the centre of the input's bounds (its reference points), or its
+ * range where it is not in front of the camera, 1 without points (Core's rigDistance). A corner
+ * the inverse model cannot reach (a lens folding before it) has no ray. Cell data "camera_id"
+ * (int, c), "rig_part" (int: 0 a corner ray, 1 the sensor outline, 2 the optical axis),
+ * "sensor_corner" (int, the ray's corner 0-3 in the order above, -1 for the other lines); field
+ * data "camera_name" (the block names of port 0, index c). The rig depends on the cameras and
+ * the input's bounds only, is the same at every time step, shows every camera whatever
+ * ActiveCamera is, and is made whenever the filter executes and the cameras are valid, also when
+ * the render then fails (a missing texture, a bad mesh), so that cameras can be placed before the
+ * scene renders.
+ *
  * Errors (bad input, cameras or arrays, anything Core refuses) are reported with vtkErrorMacro
- * and leave the output empty; a cancelled render (AbortExecute) leaves it empty with a warning.
+ * and leave port 0 empty (port 1 too when a camera is invalid); a cancelled render (AbortExecute)
+ * leaves port 0 empty with a warning.
  */
 #ifndef vtkDICRasterFilter_h
 #define vtkDICRasterFilter_h
@@ -60,6 +79,7 @@
 #include <memory> // for std::unique_ptr
 
 class vtkDICCamera;
+class vtkPolyData;
 
 class DICRASTERFILTERS_EXPORT vtkDICRasterFilter : public vtkMultiBlockDataSetAlgorithm
 {
@@ -365,6 +385,11 @@ public:
 protected:
   vtkDICRasterFilter();
   ~vtkDICRasterFilter() override;
+  /**
+   * The "Camera Rig" output (port 1), GetOutputDataObject(1) as a vtkPolyData.
+   */
+  vtkPolyData* GetCameraRigOutput();
+
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
@@ -375,6 +400,7 @@ protected:
     vtkInformationVector* outputVector) override;
 
   char* DisplacementArrayName = nullptr;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
   int Shading = SHADING_ANALYTIC;
   char* NodalArrayName = nullptr;
   char* TextureCoordinatesArrayName = nullptr;
