@@ -89,6 +89,10 @@ def parse(argv):
     p.add_argument("--venv", required=True, help="virtual environment with pyvale installed")
     p.add_argument("--out", default="build/validate", help="output directory")
     p.add_argument("--no-study", action="store_true", help="skip the attribution study")
+    p.add_argument("--no-stereo", action="store_true",
+                   help="skip the stereo cases (stereo.py, dic_pyvale_3d.py)")
+    p.add_argument("--stereo-only", action="store_true",
+                   help="the stereo cases only (no 2-D cases, no study)")
     p.add_argument("--check", action="store_true",
                    help="exit 1 when a 16-bit flat-plate |bias| reaches --bias-limit")
     p.add_argument("--bias-limit", type=float, default=0.01)
@@ -271,12 +275,71 @@ def strain_table(rows):
     return "\n".join(lines)
 
 
+def stereo_cases(args, out, work):
+    """The stereo cases (issue 17; stereo.py): DICRaster renders (two speckle seeds), riley-raster
+    renders and pyvale's stereo DIC in the venv, the comparison; writes stereo.md,
+    stereo_results.json, stereo_maps.npz and stereo_error_maps.png. Returns (markdown, target
+    met against riley-raster, target met against the noise floor)."""
+    import stereo
+    t0 = time.perf_counter()
+    prepared, cal = stereo.prepare(work, args.threads, seed_of, erode)
+    t_render = time.perf_counter() - t0
+    print(f"stereo: rendered {len(prepared)} scenes x 2 cameras x 2 speckle seeds in "
+          f"{t_render:.1f} s; riley-raster and pyvale calculate_3d (log: {out}/dic3d.log) ...",
+          flush=True)
+    run_venv(args.venv, "dic_pyvale_3d.py", [p for _, p, _, _ in prepared],
+             os.path.join(out, "dic3d.log"))
+    t_dic = time.perf_counter() - t0 - t_render
+    rows, diffs, seconds = [], {}, {}
+    for si, (scene, path, cams, _) in enumerate(prepared):
+        with np.load(stereo.result_path(path)) as d:
+            res = {k: d[k] for k in d.files}
+        for vi, variant in enumerate(stereo.VARIANTS):
+            for fi, r in enumerate(stereo.evaluate(scene, cams, res, variant)):
+                r["order"] = (si, fi, vi)
+                rows.append(r)
+            seconds[f"{scene.name} {variant}"] = float(res[f"{variant}_seconds"])
+        for cam, dd in json.loads(str(res["riley_diff"])).items():
+            diffs[f"{scene.name} {cam}"] = dd
+        seconds[f"{scene.name} riley render"] = float(res["riley_seconds"])
+        versions = (str(res["pyvale_version"]), str(res["riley_version"]))
+    rows.sort(key=lambda r: r["order"])
+    verdicts = stereo.target(rows)
+    text, met_riley, met_floor = stereo.tables(rows, verdicts, diffs)
+    text = text.replace("## Stereo DIC: pyvale calculate_3d",
+                        f"## Stereo DIC: pyvale {versions[0]} calculate_3d", 1)
+    text += (f"\nriley-raster {versions[1]}. Calibration: {os.path.basename(cal)} "
+             "(dicraster.calibration), read with pyvale.calib.loadtxt. Times: DICRaster "
+             f"renders {t_render:.1f} s, venv (riley renders + pyvale) {t_dic:.1f} s; "
+             + ", ".join(f"{k} {v:.1f} s" for k, v in seconds.items()) + ".\n")
+    with open(os.path.join(out, "stereo.md"), "w") as f:
+        f.write(text)
+    with open(os.path.join(out, "stereo_results.json"), "w") as f:
+        json.dump(dict(pyvale=versions[0], riley=versions[1],
+                       rows=[{k: v for k, v in stereo.plain(r).items() if k != "order"}
+                             for r in rows],
+                       target=[{k: (bool(v) if isinstance(v, (bool, np.bool_)) else v)
+                                for k, v in t.items()} for t in verdicts],
+                       target_met_riley=bool(met_riley), target_met_noise_floor=bool(met_floor),
+                       image_difference=diffs), f, indent=1)
+    np.savez(os.path.join(out, "stereo_maps.npz"), **stereo.maps(rows))
+    run_venv(args.venv, "plot_stereo.py", [os.path.join(out, "stereo_maps.npz"), out],
+             os.path.join(out, "plot_stereo.log"))
+    return text, met_riley, met_floor
+
+
 def main(argv=None):
     args = parse(argv)
     out = os.path.abspath(args.out)
     work = os.path.join(out, "cases")
     os.makedirs(work, exist_ok=True)
     t0 = time.perf_counter()
+    if args.stereo_only:
+        text, _, _ = stereo_cases(args, out, work)
+        print(text)
+        print(f"files: {out}/stereo.md stereo_results.json stereo_error_maps.png")
+        print(f"time: {time.perf_counter() - t0:.1f} s")
+        return 0
 
     cases = []
     fields = [scenes.translation(d) for d in TRANSLATIONS] + \
@@ -348,6 +411,8 @@ def main(argv=None):
                study_table(study), ""]
     md += [f"Times: render {t_render:.1f} s, DIC {t_dic:.1f} s (pyvale's own {dic_seconds:.1f} s), "
            f"evaluation {t_eval:.1f} s.", ""]
+    if not args.no_stereo:
+        md += [stereo_cases(args, out, work)[0]]
     with open(os.path.join(out, "validation.md"), "w") as f:
         f.write("\n".join(md))
 
@@ -377,7 +442,8 @@ def main(argv=None):
 
     print("\n".join(md))
     print(f"files: {out}/validation.md results.json error_maps.png error_maps_8bit.png"
-          + (" bias_vs_shift.png" if study else ""))
+          + (" bias_vs_shift.png" if study else "")
+          + ("" if args.no_stereo else " stereo.md stereo_results.json stereo_error_maps.png"))
     print(f"time: {time.perf_counter() - t0:.1f} s")
     if args.check:
         bad = [r for r in rows if r["group"] == "flat" and r["bits"] == 16
