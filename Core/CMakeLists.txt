@@ -20,6 +20,7 @@ add_library(DICRasterCore
   src/binning.cpp
   src/raster.cpp
   src/render.cpp
+  src/memory.cpp
   src/geometry_cache.cpp
   src/calibration_target.cpp
   src/sensor_model.cpp

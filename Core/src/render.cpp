@@ -1,4 +1,5 @@
 #include <dicraster/render.hpp>
+#include <dicraster/memory.hpp>
 
 #include "binning.hpp"
 #include "geometry.hpp"
@@ -132,6 +133,39 @@ struct Renderer::Impl {
                                             : b;
     }
     const detail::Box2* idealSensor() const { return ideal_sensor ? &*ideal_sensor : nullptr; }
+
+    // Bytes of the recycled images kept for the next renders (they need no new memory).
+    std::size_t spareBytes() const {
+        const std::lock_guard lock(spare_mutex);
+        std::size_t bytes = 0;
+        for (const Image& s : spare)
+            bytes += s.values.capacity() * sizeof(double) + s.depth.capacity() * sizeof(double) +
+                     s.mesh_id.capacity() * sizeof(std::int32_t) + s.element_id.capacity() * sizeof(std::int64_t) +
+                     s.parent.capacity() * sizeof(double);
+        return bytes;
+    }
+
+    // Refuses (InsufficientMemory, before anything is allocated) a render of `scene` that would not
+    // fit in the memory this machine has, counting the kept images as available; and reports a
+    // std::bad_alloc that still happens with the numbers instead of its one word.
+    template <class Render>
+    RenderResult guarded(const Scene& scene, Render&& render) const {
+        const MemoryEstimate needed = estimateMemory(scene, {camera}, options, false, 1);
+        AvailableMemory available = availableMemory();
+        available.bytes += spareBytes();
+        const std::string what = "the render of a " + std::to_string(camera.width()) + " x " +
+                                 std::to_string(camera.height()) + " px camera";
+        requireMemory(needed, what, options, available);
+        try {
+            return render();
+        } catch (const std::bad_alloc&) {
+            throw InsufficientMemory(what + " ran out of memory (std::bad_alloc) although it was estimated at about " +
+                                         formatBytes(needed.total) + " (" + std::to_string(needed.total) +
+                                         " bytes) with " + formatBytes(available.bytes) + " available (" +
+                                         available.source + "); lower the image size, sub-sampling or threads",
+                                     needed.total, available.bytes);
+        }
+    }
 };
 
 namespace {
@@ -157,31 +191,36 @@ void Renderer::recycle(Image&& image) const {
     if (impl_->spare.size() < kKept) impl_->spare.push_back(std::move(image));
 }
 const RenderOptions& Renderer::options() const { return impl_->options; }
+std::size_t Renderer::keptBytes() const { return impl_->spareBytes(); }
 
 RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress) const {
     validate(scene);
-    RenderResult result;
-    tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
-    arena.execute([&] { result = renderValidated(*impl_, scene, frame, progress, nullptr); });
-    return result;
+    return impl_->guarded(scene, [&] {
+        RenderResult result;
+        tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
+        arena.execute([&] { result = renderValidated(*impl_, scene, frame, progress, nullptr); });
+        return result;
+    });
 }
 
 RenderResult Renderer::render(const Scene& scene, int frame, const ProgressCallback& progress,
                               GeometryCache& cache) const {
     validate(scene);
-    RenderResult result;
-    tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-        // The look-up (exact comparison, and preparation where the cache takes a mesh in) is geometry time.
-        const auto t0 = std::chrono::steady_clock::now();
-        const detail::StaticMeshes statics =
-            detail::cachedStaticMeshes(*cache.impl_, scene, frame, impl_->camera, impl_->options, impl_->idealSensor(),
-                                       impl_->grid, impl_->distorted ? &*impl_->distorted : nullptr);
-        const double lookup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        result = renderValidated(*impl_, scene, frame, progress, &statics);
-        result.report.geometry_seconds += lookup;
+    return impl_->guarded(scene, [&] {
+        RenderResult result;
+        tbb::task_arena arena(impl_->options.threads > 0 ? impl_->options.threads : tbb::task_arena::automatic);
+        arena.execute([&] {
+            // The look-up (exact comparison, and preparation where the cache takes a mesh in) is geometry time.
+            const auto t0 = std::chrono::steady_clock::now();
+            const detail::StaticMeshes statics = detail::cachedStaticMeshes(
+                *cache.impl_, scene, frame, impl_->camera, impl_->options, impl_->idealSensor(), impl_->grid,
+                impl_->distorted ? &*impl_->distorted : nullptr);
+            const double lookup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            result = renderValidated(*impl_, scene, frame, progress, &statics);
+            result.report.geometry_seconds += lookup;
+        });
+        return result;
     });
-    return result;
 }
 
 // The render of one frame for a validated scene, inside the caller's task arena: Renderer::render
@@ -275,6 +314,17 @@ void renderFrames(const Scene& scene, const std::vector<Camera>& cameras, const 
                              std::to_string(m.threads) + " workers x " + std::to_string(m.per_thread >> 20) +
                              " MiB), over the memory budget of " + std::to_string(options.memory_budget >> 20) +
                              " MiB; fewer jobs in flight, fewer threads or smaller tiles reduce it");
+    }
+    if (!cameras.empty()) {
+        const auto largest = std::max_element(cameras.begin(), cameras.end(), [](const Camera& a, const Camera& b) {
+            return static_cast<double>(a.width()) * a.height() < static_cast<double>(b.width()) * b.height();
+        });
+        requireMemory(estimateMemory(scene, cameras, options, false, jobs_in_flight),
+                      "the sequence of " + std::to_string(scene.frameCount()) + " frames through " +
+                          std::to_string(cameras.size()) + " camera(s) (camera " +
+                          std::to_string(largest - cameras.begin()) + " the largest, " +
+                          std::to_string(largest->width()) + " x " + std::to_string(largest->height()) + " px)",
+                      options);
     }
     std::vector<Renderer> renderers;
     renderers.reserve(cameras.size());

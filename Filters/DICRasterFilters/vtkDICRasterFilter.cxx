@@ -23,6 +23,7 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkWeakPointer.h"
 
+#include <dicraster/memory.hpp>
 #include <dicraster/render.hpp>
 
 #include <algorithm>
@@ -594,6 +595,12 @@ dicraster::MemoryEstimate vtkDICRasterFilter::Internals::Estimate(
   return m;
 }
 
+vtkTypeInt64 vtkDICRasterFilter::GetAvailableMemory()
+{
+  const dicraster::AvailableMemory available = dicraster::availableMemory();
+  return available.known ? static_cast<vtkTypeInt64>(available.bytes) : -1;
+}
+
 bool vtkDICRasterFilter::GetSensorModelEnabled()
 {
   return dicraster_vtk::SensorModelEnabled(this);
@@ -702,6 +709,32 @@ int vtkDICRasterFilter::RequestData(
           << "), over the MemoryBudget of " << (this->MemoryBudget >> 20) << " MiB ("
           << this->MemoryBudget << " bytes).");
         return 0;
+      }
+    }
+    // Impossible sizes (issue 15): refused, with the numbers, before anything is allocated. The
+    // images the kept Renderers hold for reuse count as available.
+    {
+      dicraster::AvailableMemory available = dicraster::availableMemory();
+      for (const auto& renderer : this->Internal->Renderers)
+      {
+        available.bytes += renderer ? renderer->keptBytes() : 0;
+      }
+      std::size_t largest = 0;
+      for (std::size_t c = 1; c < prepared.Cameras.size(); ++c)
+      {
+        const auto& a = prepared.Cameras[c];
+        const auto& b = prepared.Cameras[largest];
+        largest = static_cast<double>(a.width()) * a.height() >
+            static_cast<double>(b.width()) * b.height() ? c : largest;
+      }
+      if (!prepared.Cameras.empty())
+      {
+        const auto& camera = prepared.Cameras[largest];
+        dicraster::requireMemory(this->Internal->Estimate(prepared, this->ActiveCamera),
+          "Rendering camera '" + prepared.Names[largest] + "' (" + std::to_string(camera.width()) +
+            " x " + std::to_string(camera.height()) + " px, the largest of " +
+            std::to_string(prepared.Cameras.size()) + ")",
+          prepared.Options, available);
       }
     }
 

@@ -362,6 +362,14 @@ public:
   vtkGetMacro(EstimatedThreads, int);
   ///@}
 
+  /**
+   * The memory this machine can still give a render, in bytes (Core's dicraster::availableMemory:
+   * /proc/meminfo's MemAvailable, lowered to the room under this process's cgroup memory limits),
+   * or -1 where it cannot be read. RequestData refuses (an error naming the numbers, the camera
+   * and what to lower; no output) an update whose estimate exceeds it.
+   */
+  static vtkTypeInt64 GetAvailableMemory();
+
   ///@{
   /**
    * Where the last RequestData spent its time (seconds of steady_clock wall time): converting

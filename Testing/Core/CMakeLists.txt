@@ -10,6 +10,7 @@ add_executable(dicraster-core-tests
   test_scene_needs.cpp
   test_simd_shading.cpp
   test_validation.cpp
+  test_memory_check.cpp
 )
 # Highway: the SIMD-width determinism test restricts the runtime dispatch (SetSupportedTargetsForTest).
 find_package(hwy REQUIRED)

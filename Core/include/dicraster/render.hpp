@@ -232,6 +232,9 @@ public:
     // its memory instead of mapping a fresh block and faulting it in page by page (a 1600 x 1000
     // frame is 3125 pages, a tenth of a fast element's render). Keeps at most two; thread-safe.
     void recycle(Image&& image) const;
+    // Bytes of the images recycle() keeps: memory its next renders need not get anew (a memory
+    // check of the next render counts them as available).
+    std::size_t keptBytes() const;
 
     const Camera& camera() const;
     const RenderOptions& options() const;
