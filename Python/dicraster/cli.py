@@ -33,6 +33,9 @@ sha256) in <out>/dicraster-record.jsonl; a killed or interrupted run continues w
 which keeps every listed file that is intact. <out>/manifest.json, written when all is done,
 lists every file with its size and sha256, the software versions and the scene's parameters.
 Ctrl-C (or SIGTERM) stops at the next tile, keeping the finished files (exit 130 / 143).
+A render whose memory estimate exceeds what this machine has (MemAvailable, or less under a
+cgroup memory limit) is refused before anything is written, naming both figures, the largest
+camera and what to lower.
 Exit status: 0 on success, 1 for bad input (the message says what), 2 for a usage error.
 """
 
@@ -237,8 +240,9 @@ def build_parser():
                    help="refuse (exit 1, before writing anything) when the memory estimate "
                         "exceeds SIZE, e.g. 4G, 512M (binary units) or a byte count")
     g.add_argument("--dry-run", action="store_true",
-                   help="print the job count and the memory estimate (geometry, frames, per "
-                        "thread, writing, total) and exit without rendering or writing")
+                   help="print the job count, the memory estimate (geometry, frames, per "
+                        "thread, writing, total) and the memory available on this machine, and "
+                        "exit without rendering or writing (exit 1 when it does not fit)")
     g.add_argument("--quiet", "-q", action="store_true",
                    help="no progress bar or summary")
     g = r.add_argument_group(
@@ -515,6 +519,14 @@ def dry_run(args, source, cameras, frames, common):
           "memory estimate (eq. 37 plus writing; frames are rendered and written one at a time, "
           "so it does not grow with their number):")
     print("\n".join(describe(parts)))
+    from .memory import available, insufficient_message
+
+    free = available()
+    if free is not None:
+        print(f"available on this machine: {format_bytes(free)} ({free} bytes)")
+        if parts["total"] > free:
+            raise CLIError(insufficient_message(parts, free, cameras, args.truth,
+                                                args.sub_sampling))
     if args.memory_budget is not None:
         if parts["total"] > args.memory_budget:
             raise CLIError(over_budget_message(parts, args.memory_budget))
@@ -547,6 +559,10 @@ def main(argv=None):
     except (CLIError, ValueError, TypeError, OSError, RuntimeError, ImportError) as e:
         message = " ".join(str(e).split()) or type(e).__name__
         print(f"dicraster: error: {message}", file=sys.stderr)
+        return 1
+    except MemoryError:  # past the estimate's check (render_sequence refuses what cannot fit)
+        print("dicraster: error: out of memory; lower --image-size, --sub-sampling or "
+              "--threads, or render fewer cameras per run (see --dry-run)", file=sys.stderr)
         return 1
     return 2
 

@@ -294,6 +294,11 @@ class OutputRecord:
     def done(self, name):
         return name in self.entries
 
+    @property
+    def written(self):
+        """Whether this run has written the record (it does so with its first finished image)."""
+        return self._fd is not None
+
     def remove_stale_temporaries(self, names):
         """Temporary files of `names` (images.temporary_name) a killed run left behind."""
         for name in names:

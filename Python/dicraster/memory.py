@@ -1,6 +1,7 @@
 """Memory of a sequence render: the filter's eq.-37 estimate (vtkDICRasterFilter.EstimateMemory,
 Core's dicraster::estimateMemory) plus what render_sequence itself holds while writing a frame,
-and the byte sizes the command line takes and prints."""
+the memory the machine has for it (Core's dicraster::availableMemory, through
+vtkDICRasterFilter.GetAvailableMemory), and the byte sizes the command line takes and prints."""
 import re
 
 UNITS = {"": 1, "k": 1 << 10, "m": 1 << 20, "g": 1 << 30, "t": 1 << 40}
@@ -79,3 +80,45 @@ def over_budget_message(parts, budget):
             f"by frame, over the memory budget of {format_bytes(budget)} ({budget} bytes); "
             "fewer --threads, a lower --sub-sampling, smaller images or fewer cameras per run "
             "reduce it")
+
+
+def available():
+    """Bytes this machine can still give a render: /proc/meminfo's MemAvailable, lowered to the
+    room under this process's cgroup memory limits (read by Core, the same figure the filter
+    refuses an update against); None where it cannot be read."""
+    from .DICRasterFilters import vtkDICRasterFilter
+
+    n = vtkDICRasterFilter.GetAvailableMemory()
+    return None if n < 0 else int(n)
+
+
+def insufficient_message(parts, available_bytes, cameras, truth, subsampling):
+    """The refusal of a render whose estimate `parts` (estimate()) exceeds `available_bytes`:
+    the numbers, the largest camera and the settings that lower each part, largest first."""
+    sizes = [tuple(c.GetImageSize()) for c in cameras]
+    k = max(range(len(sizes)), key=lambda i: sizes[i][0] * sizes[i][1])
+    name = cameras[k].GetName() if hasattr(cameras[k], "GetName") else f"cam{k}"
+    total = parts["total"]
+    workers = parts["threads"] * parts["per_thread"]
+
+    def share(n):
+        p = 100.0 * n / max(total, 1)
+        return "<1 %" if p < 1 else f"{p:.0f} %"
+
+    levers = sorted([
+        (parts["frames"] + parts["writing"],
+         f"the images take {format_bytes(parts['frames'] + parts['writing'])} "
+         f"({share(parts['frames'] + parts['writing'])}, with writing them): a smaller "
+         f"--image-size" + (", no --truth (36 + 16 bytes a pixel)" if truth else "")
+         + " or fewer cameras per run"),
+        (workers, f"the workers' tile buffers {format_bytes(workers)} ({parts['threads']} threads "
+                  f"x {format_bytes(parts['per_thread'])}, {share(workers)}): fewer --threads "
+                  f"or a lower --sub-sampling (now {subsampling})"),
+        (parts["geometry"], f"the geometry {format_bytes(parts['geometry'])} "
+                            f"({share(parts['geometry'])}): a smaller mesh"),
+    ], key=lambda lever: -lever[0])
+    return (f"camera '{name}' ({sizes[k][0]} x {sizes[k][1]} px, the largest of {len(cameras)}): "
+            f"the render needs about {format_bytes(total)} of memory ({total} bytes) but only "
+            f"{format_bytes(available_bytes)} ({available_bytes} bytes) is available on this "
+            "machine; to fit, lower what takes the most: "
+            + "; ".join(text for _, text in levers))

@@ -79,6 +79,7 @@ class ExodusCoordinates:
         self.xyz = None       # n x 3 float64, or None where the coordinates could not be read
         self.stored = None    # the file's coordinate type: "float64", "float32" or None
         self.problem = None   # why they could not be read (the points then stay float32)
+        self._warned = False
         self._read()
 
     def _read(self):
@@ -124,6 +125,11 @@ class ExodusCoordinates:
         ids = pd.GetArray(IMPLICIT_NODE_ID)
         pd.RemoveArray(IMPLICIT_NODE_ID)
         if self.xyz is None or ids is None or leaf.GetPoints() is None:
+            if self.xyz is None and not self._warned:  # once, when it matters (a mesh is read)
+                self._warned = True
+                warnings.warn(f"{self.path}: the coordinates could not be read in double "
+                              f"precision ({self.problem}); they are vtkExodusIIReader's "
+                              "float32 ones", UserWarning, stacklevel=2)
             return copy
         index = numpy_support.vtk_to_numpy(ids).astype(np.int64) - 1
         if index.size and (index.min() < 0 or index.max() >= len(self.xyz)):
@@ -234,10 +240,6 @@ def _exodus_reader(path):
     coordinates = ExodusCoordinates(path)
     if coordinates.stored == "float32":
         _warn_single_precision(path, "its coordinates (and nodal variables)")
-    elif coordinates.xyz is None:
-        warnings.warn(f"{path}: the coordinates could not be read in double precision "
-                      f"({coordinates.problem}); they are vtkExodusIIReader's float32 ones",
-                      UserWarning, stacklevel=3)
     merge = MergeBlocks()
     merge.SetInputConnection(reader.GetOutputPort())
     merge.reader = reader  # keeps the reader reachable from what read_mesh returns

@@ -1,5 +1,6 @@
 """render_sequence: every time step x camera of a mesh to image files plus calibration files,
 resumable, interruptible and with a manifest (manifest.py); estimate_memory: what it needs."""
+import contextlib
 import math
 import os
 import warnings
@@ -137,6 +138,11 @@ class MemoryBudgetError(ValueError):
     """The render would need more memory than the budget allows, even streamed to disk."""
 
 
+class InsufficientMemoryError(MemoryBudgetError):
+    """The render would need more memory than this machine has (memory.available), even streamed
+    to disk: refused before anything is written."""
+
+
 def _camera_list(cameras):
     if isinstance(cameras, vtkDICCamera):
         cameras = [cameras]
@@ -246,6 +252,27 @@ def start_run(plan, record, out_dir):
         if not record.done(file):
             path = _write_calibration(cam, os.path.join(out_dir, file))
             record.add(path, write=False, kind="calibration", camera=name)
+
+
+@contextlib.contextmanager
+def _no_calibrations_without_images(plan, record, out_dir, created):
+    """A run that fails (or is interrupted) before its first image is recorded leaves nothing
+    that looks like a result: the calibration files it wrote, which the record does not list yet,
+    are removed, and so is the output directory when this run made it and it is left empty. A
+    run that failed later leaves its record without a manifest: incomplete, and --resume
+    continues it."""
+    try:
+        yield
+    except BaseException:
+        if not record.written:
+            for name in plan.calibrations:
+                path = os.path.join(out_dir, name)
+                if name in record.entries and name not in record.found and os.path.isfile(path):
+                    os.remove(path)
+            if created:
+                with contextlib.suppress(OSError):
+                    os.rmdir(out_dir)  # only when empty
+        raise
 
 
 def _render_frame(filt, errors, guard, frame, t, cameras, progress_note):
@@ -366,10 +393,23 @@ def _plan(source, cameras, time_steps, displacement, texture, subsampling, forma
                 used.add(f)
             jobs[(frame, t, index)] = job
 
-    if budget is not None:
+    # Impossible sizes: refused before anything is written (and before the filter would refuse
+    # the first frame's update, after the calibration files were written).
+    # A scene the filter cannot convert is left to the render to report (as before) unless a
+    # budget asks for the estimate.
+    try:
         parts = _estimate(filt, errors, cameras, bit_depth, truth)
-        if parts["total"] > budget:
-            raise MemoryBudgetError(memory.over_budget_message(parts, budget))
+    except RuntimeError:
+        if budget is not None:
+            raise
+        errors.clear()
+        parts = None
+    if budget is not None and parts["total"] > budget:
+        raise MemoryBudgetError(memory.over_budget_message(parts, budget))
+    available = memory.available()
+    if parts is not None and available is not None and parts["total"] > available:
+        raise InsufficientMemoryError(memory.insufficient_message(
+            parts, available, cameras, truth, filt.GetSubSampling()))
 
     calibrations = [f"{n}.yaml" for n in names]
     outputs = calibrations + [f for job in jobs.values() for f in job]
@@ -488,6 +528,7 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
         return plan
 
     out_dir = os.fspath(out_dir)
+    created = not os.path.isdir(out_dir)
     if distribute:
         from . import distribute as dist
         controller = dist.controller()
@@ -500,7 +541,8 @@ def render_sequence(source, cameras, out_dir, time_steps=None, displacement=None
     fingerprint, frames, steps = plan.fingerprint, plan.frames, plan.steps
     fmt, bit_depth, scale, full_scale = plan.fmt, plan.bit_depth, plan.scale, plan.full_scale
     sensor_values = plan.sensor_values
-    with mf.OutputRecord(out_dir, fingerprint, resume) as record, InterruptGuard() as guard:
+    with mf.OutputRecord(out_dir, fingerprint, resume) as record, InterruptGuard() as guard, \
+            _no_calibrations_without_images(plan, record, out_dir, created):
         start_run(plan, record, out_dir)
         finished = sum(all(record.done(f) for f in job) for job in jobs.values())
         total, kept_jobs = len(jobs), finished
