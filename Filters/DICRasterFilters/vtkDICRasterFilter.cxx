@@ -117,7 +117,6 @@ std::string CameraName(Camera* camera, int index)
   return "camera" + std::to_string(index);
 }
 
-std::string LeafName(vtkCompositeDataIterator* it)
 // Block names must tell the images apart: cameras sharing a name (vtkDICCamera's default is
 // "camera") get their index appended.
 void TellApart(std::vector<std::string>& names)
@@ -132,6 +131,7 @@ void TellApart(std::vector<std::string>& names)
   }
 }
 
+std::string LeafName(vtkCompositeDataIterator* it)
 {
   if (it->HasCurrentMetaData())
   {
@@ -168,7 +168,6 @@ private:
 };
 }
 
-vtkDICRasterFilter::vtkDICRasterFilter()
 namespace
 {
 // The centre of the input's point bounds (the reference configuration); empty without points.
@@ -244,6 +243,7 @@ void StampTime(vtkDataObject* input, vtkInformationVector* outputVector, int por
 }
 }
 
+vtkDICRasterFilter::vtkDICRasterFilter()
   : Internal(new Internals)
 {
   this->SetNumberOfInputPorts(2);
@@ -320,7 +320,6 @@ int vtkDICRasterFilter::FillInputPortInformation(int port, vtkInformation* info)
   return 0;
 }
 
-int vtkDICRasterFilter::RequestInformation(
 int vtkDICRasterFilter::FillOutputPortInformation(int port, vtkInformation* info)
 {
   if (port == 1)
@@ -336,6 +335,7 @@ vtkPolyData* vtkDICRasterFilter::GetCameraRigOutput()
   return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
 }
 
+int vtkDICRasterFilter::RequestInformation(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   // The images are of the mesh's time steps; the texture's (port 1) do not matter.
@@ -665,6 +665,8 @@ int vtkDICRasterFilter::RequestData(
     return 0;
   }
   output->Initialize();
+  FillCameraRig(this, input, vtkPolyData::GetData(outputVector, 1));
+  StampTime(input, outputVector, 1);
   this->LastConversionSeconds = this->LastRenderSeconds = this->LastOutputSeconds = 0.0;
 
   std::vector<vtkSmartPointer<vtkImageData>> images;
@@ -672,8 +674,6 @@ int vtkDICRasterFilter::RequestData(
   try
   {
     {
-  FillCameraRig(this, input, vtkPolyData::GetData(outputVector, 1));
-  StampTime(input, outputVector, 1);
       const ScopedSeconds timer(this->LastConversionSeconds);
       if (!Internals::Prepare(this, input, textureImage, prepared))
       {
@@ -864,6 +864,11 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LastRenderSeconds: " << this->LastRenderSeconds << "\n";
   os << indent << "LastOutputSeconds: " << this->LastOutputSeconds << "\n";
   dicraster_vtk::PrintSensorModel(this, os, indent);
+  if (vtkPolyData* rig = this->GetCameraRigOutput())
+  {
+    os << indent << "CameraRigOutput (port 1): " << rig->GetNumberOfPoints() << " points, "
+       << rig->GetNumberOfLines() << " lines\n";
+  }
   os << indent << "NumberOfCameras: " << this->GetNumberOfCameras() << "\n";
   for (int i = 0; i < this->GetNumberOfCameras(); ++i)
   {
@@ -871,8 +876,3 @@ void vtkDICRasterFilter::PrintSelf(ostream& os, vtkIndent indent)
     this->GetCamera(i)->PrintSelf(os, indent.GetNextIndent());
   }
 }
-  if (vtkPolyData* rig = this->GetCameraRigOutput())
-  {
-    os << indent << "CameraRigOutput (port 1): " << rig->GetNumberOfPoints() << " points, "
-       << rig->GetNumberOfLines() << " lines\n";
-  }

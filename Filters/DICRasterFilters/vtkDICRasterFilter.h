@@ -386,6 +386,11 @@ public:
   ///@}
 
   /**
+   * The "Camera Rig" output (port 1), GetOutputDataObject(1) as a vtkPolyData.
+   */
+  vtkPolyData* GetCameraRigOutput();
+
+  /**
    * Accounts for the cameras' modification times.
    */
   vtkMTimeType GetMTime() override;
@@ -393,13 +398,9 @@ public:
 protected:
   vtkDICRasterFilter();
   ~vtkDICRasterFilter() override;
-  /**
-   * The "Camera Rig" output (port 1), GetOutputDataObject(1) as a vtkPolyData.
-   */
-  vtkPolyData* GetCameraRigOutput();
-
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
   int RequestUpdateExtent(vtkInformation* request, vtkInformationVector** inputVector,
@@ -408,7 +409,6 @@ protected:
     vtkInformationVector* outputVector) override;
 
   char* DisplacementArrayName = nullptr;
-  int FillOutputPortInformation(int port, vtkInformation* info) override;
   int Shading = SHADING_ANALYTIC;
   char* NodalArrayName = nullptr;
   char* TextureCoordinatesArrayName = nullptr;
