@@ -3,9 +3,11 @@
 #include <dicraster/memory.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <sys/stat.h>
@@ -123,6 +125,22 @@ AvailableMemory availableMemory(const std::string& proc, const std::string& cgro
 
 AvailableMemory availableMemory() { return availableMemory("/proc", "/sys/fs/cgroup"); }
 
+AvailableMemory availableMemoryFor(std::size_t needed) {
+    static std::mutex mutex;
+    static AvailableMemory last;
+    static std::chrono::steady_clock::time_point when;
+    const auto now = std::chrono::steady_clock::now();
+    {
+        const std::lock_guard lock(mutex);
+        if (last.known && now - when < std::chrono::seconds(1) && needed < last.bytes / 8) return last;
+    }
+    AvailableMemory fresh = availableMemory();
+    const std::lock_guard lock(mutex);
+    last = fresh;
+    when = now;
+    return fresh;
+}
+
 std::string formatBytes(std::size_t bytes) {
     static const char* const units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
     double n = static_cast<double>(bytes);
@@ -171,7 +189,7 @@ void requireMemory(const MemoryEstimate& needed, const std::string& what, const 
 }
 
 void requireMemory(const MemoryEstimate& needed, const std::string& what, const RenderOptions& options) {
-    requireMemory(needed, what, options, availableMemory());
+    requireMemory(needed, what, options, availableMemoryFor(needed.total));
 }
 
 }  // namespace dicraster

@@ -151,7 +151,7 @@ struct Renderer::Impl {
     template <class Render>
     RenderResult guarded(const Scene& scene, Render&& render) const {
         const MemoryEstimate needed = estimateMemory(scene, {camera}, options, false, 1);
-        AvailableMemory available = availableMemory();
+        AvailableMemory available = availableMemoryFor(needed.total);
         available.bytes += spareBytes();
         const std::string what = "the render of a " + std::to_string(camera.width()) + " x " +
                                  std::to_string(camera.height()) + " px camera";

@@ -714,7 +714,9 @@ int vtkDICRasterFilter::RequestData(
     // Impossible sizes (issue 15): refused, with the numbers, before anything is allocated. The
     // images the kept Renderers hold for reuse count as available.
     {
-      dicraster::AvailableMemory available = dicraster::availableMemory();
+      const dicraster::MemoryEstimate needed =
+        this->Internal->Estimate(prepared, this->ActiveCamera);
+      dicraster::AvailableMemory available = dicraster::availableMemoryFor(needed.total);
       for (const auto& renderer : this->Internal->Renderers)
       {
         available.bytes += renderer ? renderer->keptBytes() : 0;
@@ -730,7 +732,7 @@ int vtkDICRasterFilter::RequestData(
       if (!prepared.Cameras.empty())
       {
         const auto& camera = prepared.Cameras[largest];
-        dicraster::requireMemory(this->Internal->Estimate(prepared, this->ActiveCamera),
+        dicraster::requireMemory(needed,
           "Rendering camera '" + prepared.Names[largest] + "' (" + std::to_string(camera.width()) +
             " x " + std::to_string(camera.height()) + " px, the largest of " +
             std::to_string(prepared.Cameras.size()) + ")",

@@ -27,6 +27,11 @@ struct AvailableMemory {
 // reclaimable inactive file cache (memory.stat's inactive_file / total_inactive_file). Read anew
 // on every call (a few small files; ~20 us).
 AvailableMemory availableMemory();
+// availableMemory(), or the figure it gave less than a second ago when `needed` (bytes) is under
+// an eighth of that: reading costs a few small files (measured 0.43 ms in this project's sandboxed
+// VM, where a file read takes ~0.1 ms), more than a small render, and only an estimate near the
+// limit needs a fresh figure. Thread-safe.
+AvailableMemory availableMemoryFor(std::size_t needed);
 // The same from other files: `proc` stands for /proc (meminfo and self/cgroup are read), `cgroup`
 // for /sys/fs/cgroup (v2 at cgroup/ or cgroup/unified/, v1 at cgroup/memory/). For tests.
 AvailableMemory availableMemory(const std::string& proc, const std::string& cgroup);
@@ -47,7 +52,7 @@ public:
 // mesh). `what` names the render, e.g. "camera 'cam0' (200000 x 200000 px)".
 void requireMemory(const MemoryEstimate& needed, const std::string& what, const RenderOptions& options,
                    const AvailableMemory& available);
-// The same against availableMemory().
+// The same against availableMemoryFor(needed.total).
 void requireMemory(const MemoryEstimate& needed, const std::string& what, const RenderOptions& options);
 
 // "1.5 KiB", "298 GiB": binary units, three significant figures (the Python package's format_bytes).
