@@ -1,6 +1,10 @@
+// VTK -> Core conversion for vtkDICRasterFilter (vtkDICSceneConversion.h): the surface cells of
+// every leaf into dicraster::Mesh objects, each of the leaf's arrays and cell arrays validated
+// before any value in it is used as an index; and the texture image into a dicraster::Texture.
 #include "vtkDICSceneConversion.h"
 
 #include "vtkArrayDispatch.h"
+#include "vtkCellArray.h"
 #include "vtkCellType.h"
 #include "vtkDataArray.h"
 #include "vtkDataArrayRange.h"
@@ -11,6 +15,7 @@
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
+#include "vtkPolyData.h"
 #include "vtkPoints.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -331,6 +336,8 @@ std::vector<double> Gather(vtkDataArray* array, const std::vector<vtkIdType>& id
 }
 
 // The coordinates of the points `ids` of `leaf`, three per point.
+// The coordinates of the points `ids` of `leaf`, three per point. CheckPointStorage has made
+// sure that a point set's coordinate array holds three components per point.
 std::vector<double> GatherPoints(vtkDataSet* leaf, const std::vector<vtkIdType>& ids)
 {
   auto* pointSet = vtkPointSet::SafeDownCast(leaf);
@@ -342,14 +349,235 @@ std::vector<double> GatherPoints(vtkDataSet* leaf, const std::vector<vtkIdType>&
   return out;
 }
 
+// ---- Validation: everything below reads VTK's arrays with ids and offsets taken from the input,
+// so each array is checked first (VTK itself accepts any values in them: SetCells, SetData and
+// the readers check neither ids nor offsets).
+
+// The point arrays a leaf's meshes read; all checked against the leaf's point count.
+struct LeafArrays
+{
+  vtkDataArray* Displacement = nullptr;
+  vtkDataArray* Nodal = nullptr;
+  vtkDataArray* UV = nullptr;
+};
+
+// A point array must hold one tuple per point: the meshes gather tuples by point id.
+bool CheckTuples(vtkDataArray* array, const std::string& role, vtkIdType points,
+  const std::string& leafName, std::string& error)
+{
+  if (!array || array->GetNumberOfTuples() == points)
+    return true;
+  std::ostringstream os;
+  os << role << " array '" << (array->GetName() ? array->GetName() : "(unnamed)") << "' of "
+     << leafName << " has " << array->GetNumberOfTuples() << " tuples, but " << leafName
+     << " has " << points << " points";
+  error = os.str();
+  return false;
+}
+
+// A point set's coordinates: three components per point (vtkPoints::SetData refuses others, but
+// its array can be reshaped afterwards).
+bool CheckPointStorage(vtkDataSet* leaf, const std::string& leafName, std::string& error)
+{
+  auto* pointSet = vtkPointSet::SafeDownCast(leaf);
+  vtkDataArray* data =
+    pointSet && pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr;
+  if (!data || data->GetNumberOfComponents() == 3)
+    return true;
+  error = "the points of " + leafName + " have " + std::to_string(data->GetNumberOfComponents()) +
+    " components; 3 expected";
+  return false;
+}
+
+// The displacement, nodal and texture-coordinate arrays the options ask for, each with an
+// allowed component count and one tuple per point.
+bool FindArrays(vtkDataSet* leaf, const ConversionOptions& options, const std::string& leafName,
+  LeafArrays& arrays, std::string& error)
+{
+  vtkPointData* pd = leaf->GetPointData();
+  if (!options.DisplacementArray.empty() &&
+    !(arrays.Displacement = RequireArray(
+        pd, options.DisplacementArray, "displacement", 3, 3, leafName, error)))
+  {
+    return false;
+  }
+  if (options.Shading == ShadingKind::Nodal)
+  {
+    if (options.NodalArray.empty())
+    {
+      error = "nodal shading needs a nodal array: SetNodalArrayName()";
+      return false;
+    }
+    if (!(arrays.Nodal = RequireArray(pd, options.NodalArray, "nodal", 1, 8, leafName, error)))
+      return false;
+  }
+  const bool needUV = options.Shading == ShadingKind::Texture ||
+    (options.Shading == ShadingKind::Analytic &&
+      options.Domain == dicraster::AnalyticDomain::Texture);
+  if (needUV)
+  {
+    if (!options.TextureCoordinatesArray.empty())
+    {
+      arrays.UV = RequireArray(
+        pd, options.TextureCoordinatesArray, "texture coordinate", 2, 3, leafName, error);
+      if (!arrays.UV)
+        return false;
+    }
+    else if (!(arrays.UV = pd->GetTCoords()))
+    {
+      error = leafName + " has no active texture coordinates; name an array with "
+                         "SetTextureCoordinatesArrayName() (point arrays: " +
+        ListPointArrays(pd) + ")";
+      return false;
+    }
+    else if (arrays.UV->GetNumberOfComponents() < 2)
+    {
+      error = "the texture coordinates of " + leafName + " have " +
+        std::to_string(arrays.UV->GetNumberOfComponents()) + " component(s); 2 expected";
+      return false;
+    }
+  }
+  const vtkIdType points = leaf->GetNumberOfPoints();
+  return CheckPointStorage(leaf, leafName, error) &&
+    CheckTuples(arrays.Displacement, "displacement", points, leafName, error) &&
+    CheckTuples(arrays.Nodal, "nodal", points, leafName, error) &&
+    CheckTuples(arrays.UV, "texture coordinate", points, leafName, error);
+}
+
+std::string PointIdError(
+  vtkIdType cell, vtkIdType id, vtkIdType points, const std::string& leafName)
+{
+  std::ostringstream os;
+  os << "cell " << cell << " of " << leafName << " uses point id " << id << ", but " << leafName
+     << " has " << points << " points";
+  return os.str();
+}
+
+// One cell array's offsets (one component, starting at 0, never decreasing, within the
+// connectivity array) and point ids (0 <= id < points). `firstCell` is the dataset's id of the
+// array's first cell (vtkPolyData numbers its verts, lines, polys and strips in one sequence).
+struct CheckCellArray
+{
+  template <class State>
+  bool operator()(State& state, vtkIdType points, vtkIdType firstCell, const std::string& what,
+    const std::string& leafName, std::string& error) const
+  {
+    using Value = typename State::ValueType;
+    auto* offsetArray = state.GetOffsets();
+    auto* connectivityArray = state.GetConnectivity();
+    std::ostringstream os;
+    os << "the " << what << " of " << leafName << " are malformed: ";
+    if (offsetArray->GetNumberOfComponents() != 1 ||
+      connectivityArray->GetNumberOfComponents() != 1)
+    {
+      os << "the offsets and connectivity arrays have " << offsetArray->GetNumberOfComponents()
+         << " and " << connectivityArray->GetNumberOfComponents() << " components; 1 expected";
+      error = os.str();
+      return false;
+    }
+    const vtkIdType offsets = offsetArray->GetNumberOfValues();
+    const vtkIdType ids = connectivityArray->GetNumberOfValues();
+    if (offsets < 1)
+    {
+      os << "the offsets array is empty (it holds one entry more than there are cells)";
+      error = os.str();
+      return false;
+    }
+    const Value* offset = offsetArray->GetPointer(0);
+    const Value* connectivity = ids > 0 ? connectivityArray->GetPointer(0) : nullptr;
+    if (offset[0] != 0)
+    {
+      os << "the first offset is " << static_cast<vtkIdType>(offset[0]) << ", not 0";
+      error = os.str();
+      return false;
+    }
+    for (vtkIdType c = 0; c + 1 < offsets; ++c)
+    {
+      const auto begin = static_cast<vtkIdType>(offset[c]);
+      const auto end = static_cast<vtkIdType>(offset[c + 1]);
+      if (end < begin || end > ids)
+      {
+        os << "cell " << firstCell + c << " ends at offset " << end;
+        if (end < begin)
+          os << ", before it begins (" << begin << ")";
+        else
+          os << ", beyond the " << ids << " ids of the connectivity array";
+        error = os.str();
+        return false;
+      }
+      for (vtkIdType k = begin; k < end; ++k)
+      {
+        const auto id = static_cast<vtkIdType>(connectivity[k]);
+        if (id < 0 || id >= points)
+        {
+          error = PointIdError(firstCell + c, id, points, leafName);
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+};
+
+bool ValidCellArray(vtkCellArray* cells, vtkIdType firstCell, const char* what, vtkIdType points,
+  const std::string& leafName, std::string& error)
+{
+  return !cells || cells->Visit(CheckCellArray{}, points, firstCell, what, leafName, error);
+}
+
+// The cell arrays that the walk below reads directly (a vtkUnstructuredGrid's cells and types,
+// a vtkPolyData's four arrays), checked before any of their values is used as an index.
+bool ValidateTopology(vtkDataSet* leaf, const std::string& leafName, std::string& error)
+{
+  const vtkIdType points = leaf->GetNumberOfPoints();
+  if (auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf))
+  {
+    vtkCellArray* cells = grid->GetCells();
+    if (!cells)
+      return true; // no cells
+    if (!ValidCellArray(cells, 0, "cells", points, leafName, error))
+      return false;
+    vtkUnsignedCharArray* types = grid->GetCellTypesArray();
+    const vtkIdType typeCount = types ? types->GetNumberOfValues() : 0;
+    if (typeCount != cells->GetNumberOfCells() ||
+      (types && types->GetNumberOfComponents() != 1))
+    {
+      std::ostringstream os;
+      os << "the cells of " << leafName << " are malformed: " << cells->GetNumberOfCells()
+         << " cells but " << typeCount << " cell types";
+      error = os.str();
+      return false;
+    }
+    return true;
+  }
+  if (auto* poly = vtkPolyData::SafeDownCast(leaf))
+  {
+    vtkIdType first = 0;
+    const std::pair<vtkCellArray*, const char*> arrays[] = { { poly->GetVerts(), "verts" },
+      { poly->GetLines(), "lines" }, { poly->GetPolys(), "polys" },
+      { poly->GetStrips(), "strips" } };
+    for (const auto& [cells, what] : arrays)
+    {
+      if (!ValidCellArray(cells, first, what, points, leafName, error))
+        return false;
+      first += cells ? cells->GetNumberOfCells() : 0;
+    }
+  }
+  return true;
+}
+
 // Calls visit(cell, type, npts, pts) for the cells of `leaf` in order, until it returns false.
 // A vtkUnstructuredGrid is read straight from its cell types and its cell array's offsets and
 // connectivity: through vtkDataSet's virtual GetCellType and GetCellPoints (vtkCellArray's
-// per-call dispatch) a cell cost about 200 ns, which made most of an 86k-element conversion.
+// per-call dispatch) a cell cost about 200 ns, which made most of an 86k-element conversion. A
+// vtkPolyData likewise from its four cell arrays (its own GetCellPoints goes through a cell map
+// that can be stale after the arrays were edited in place). Both were validated first.
 struct WalkCellArray
 {
-  template <class State, class Visit>
-  bool operator()(State& state, const unsigned char* types, Visit& visit) const
+  // `type(npts)`: the cell's VTK type (a vtkUnstructuredGrid's types array, or vtkPolyData's
+  // rule by the cell's size).
+  template <class State, class Type, class Visit>
+  bool operator()(State& state, vtkIdType firstCell, const Type& type, Visit& visit) const
   {
     using Value = typename State::ValueType;
     const Value* offsets = state.GetOffsets()->GetPointer(0);
@@ -370,24 +598,60 @@ struct WalkCellArray
         ids.assign(first, first + npts);
         pts = ids.data();
       }
-      if (!visit(c, static_cast<int>(types[c]), npts, pts))
+      if (!visit(firstCell + c, type(c, npts), npts, pts))
         return false;
     }
     return true;
   }
 };
 
+// vtkPolyData's cell types (vtkPolyData::BuildCells): by the array and the cell's size.
+int PolyDataCellType(int array, vtkIdType npts)
+{
+  switch (array)
+  {
+    case 0:
+      return npts == 1 ? VTK_VERTEX : npts > 1 ? VTK_POLY_VERTEX : VTK_EMPTY_CELL;
+    case 1:
+      return npts == 2 ? VTK_LINE : npts > 2 ? VTK_POLY_LINE : VTK_EMPTY_CELL;
+    case 2:
+      return npts == 3 ? VTK_TRIANGLE : npts == 4 ? VTK_QUAD : npts > 4 ? VTK_POLYGON
+                                                                          : VTK_EMPTY_CELL;
+    default:
+      return npts >= 3 ? VTK_TRIANGLE_STRIP : VTK_EMPTY_CELL;
+  }
+}
+
 template <class Visit>
 bool ForEachCell(vtkDataSet* leaf, Visit&& visit)
 {
-  auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf);
-  vtkCellArray* cellArray = grid ? grid->GetCells() : nullptr;
-  vtkUnsignedCharArray* types = grid ? grid->GetCellTypesArray() : nullptr;
-  if (cellArray && types && types->GetNumberOfValues() == cellArray->GetNumberOfCells() &&
-    cellArray->GetNumberOfCells() == leaf->GetNumberOfCells())
+  if (auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf))
   {
-    return cellArray->Visit(WalkCellArray{}, types->GetPointer(0), visit);
+    vtkCellArray* cellArray = grid->GetCells();
+    if (!cellArray || cellArray->GetNumberOfCells() == 0)
+      return true;
+    const unsigned char* types = grid->GetCellTypesArray()->GetPointer(0);
+    const auto type = [types](vtkIdType c, vtkIdType) { return static_cast<int>(types[c]); };
+    return cellArray->Visit(WalkCellArray{}, vtkIdType{ 0 }, type, visit);
   }
+  if (auto* poly = vtkPolyData::SafeDownCast(leaf))
+  {
+    vtkCellArray* arrays[] = { poly->GetVerts(), poly->GetLines(), poly->GetPolys(),
+      poly->GetStrips() };
+    vtkIdType first = 0;
+    for (int a = 0; a < 4; ++a)
+    {
+      if (!arrays[a] || arrays[a]->GetNumberOfCells() == 0)
+        continue;
+      const auto type = [a](vtkIdType, vtkIdType npts) { return PolyDataCellType(a, npts); };
+      if (!arrays[a]->Visit(WalkCellArray{}, first, type, visit))
+        return false;
+      first += arrays[a]->GetNumberOfCells();
+    }
+    return true;
+  }
+  // Other datasets (structured grids, images, ... in a composite input) compute their cells;
+  // the visitor still checks every id against the points.
   vtkNew<vtkIdList> scratch;
   const vtkIdType cells = leaf->GetNumberOfCells();
   for (vtkIdType c = 0; c < cells; ++c)
@@ -400,160 +664,282 @@ bool ForEachCell(vtkDataSet* leaf, Visit&& visit)
   }
   return true;
 }
+
+// The node count of a VTK cell type whose size is fixed (0: variable, or not a cell type).
+vtkIdType FixedNodeCount(int type)
+{
+  switch (type)
+  {
+    case VTK_VERTEX:
+      return 1;
+    case VTK_LINE:
+      return 2;
+    case VTK_TRIANGLE:
+    case VTK_QUADRATIC_EDGE:
+      return 3;
+    case VTK_PIXEL:
+    case VTK_QUAD:
+    case VTK_TETRA:
+    case VTK_CUBIC_LINE:
+      return 4;
+    case VTK_PYRAMID:
+      return 5;
+    case VTK_WEDGE:
+    case VTK_QUADRATIC_TRIANGLE:
+    case VTK_QUADRATIC_LINEAR_QUAD:
+      return 6;
+    case VTK_BIQUADRATIC_TRIANGLE:
+      return 7;
+    case VTK_VOXEL:
+    case VTK_HEXAHEDRON:
+    case VTK_QUADRATIC_QUAD:
+      return 8;
+    case VTK_BIQUADRATIC_QUAD:
+      return 9;
+    case VTK_PENTAGONAL_PRISM:
+    case VTK_QUADRATIC_TETRA:
+      return 10;
+    case VTK_HEXAGONAL_PRISM:
+    case VTK_QUADRATIC_LINEAR_WEDGE:
+      return 12;
+    case VTK_QUADRATIC_PYRAMID:
+      return 13;
+    case VTK_QUADRATIC_WEDGE:
+      return 15;
+    case VTK_BIQUADRATIC_QUADRATIC_WEDGE:
+      return 18;
+    case VTK_TRIQUADRATIC_PYRAMID:
+      return 19;
+    case VTK_QUADRATIC_HEXAHEDRON:
+      return 20;
+    case VTK_BIQUADRATIC_QUADRATIC_HEXAHEDRON:
+      return 24;
+    case VTK_TRIQUADRATIC_HEXAHEDRON:
+      return 27;
+    default:
+      return 0;
+  }
 }
 
-bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
-  const ConversionOptions& options, ConvertedScene& out, std::string& error)
+// ---- Surface cells: the leaf's cells sorted into one group per Core element type.
+
+struct SurfaceCells
 {
-  vtkPointData* pd = leaf->GetPointData();
-  vtkDataArray* displacement = nullptr;
-  if (!options.DisplacementArray.empty() &&
-    !(displacement = RequireArray(
-        pd, options.DisplacementArray, "displacement", 3, 3, leafName, error)))
+  std::array<Group, 5> Groups; // by ElementType
+  vtkIdType MaxPointId = -1;   // the largest point id any group uses
+};
+
+// Sorts the supported cells of a validated leaf into groups, adds the boundary faces of volume
+// cells, and refuses (or counts as skipped) the others. A cell whose size is not its type's is
+// malformed, not unsupported, and refused even when skipping.
+class SurfaceCollector
+{
+public:
+  SurfaceCollector(const std::string& leafName, const ConversionOptions& options,
+    ConvertedScene& out, std::string& error)
+    : LeafName(leafName)
+    , Options(options)
+    , Out(out)
+    , Error(error)
   {
-    return false;
   }
-  vtkDataArray* nodal = nullptr;
-  if (options.Shading == ShadingKind::Nodal)
+
+  bool Collect(vtkDataSet* leaf, SurfaceCells& result)
   {
-    if (options.NodalArray.empty())
-    {
-      error = "nodal shading needs a nodal array: SetNodalArrayName()";
+    this->Points = leaf->GetNumberOfPoints();
+    this->Result = &result;
+    const bool walked = ForEachCell(
+      leaf, [this](vtkIdType c, int type, vtkIdType npts, const vtkIdType* pts) {
+        return this->Cell(c, type, npts, pts);
+      });
+    if (!walked)
       return false;
-    }
-    if (!(nodal = RequireArray(pd, options.NodalArray, "nodal", 1, 8, leafName, error)))
-    {
-      return false;
-    }
+    this->AddBoundaryFaces();
+    return true;
   }
-  vtkDataArray* tcoords = nullptr;
-  const bool needUV = options.Shading == ShadingKind::Texture ||
-    (options.Shading == ShadingKind::Analytic &&
-      options.Domain == dicraster::AnalyticDomain::Texture);
-  if (needUV)
+
+private:
+  bool Cell(vtkIdType c, int type, vtkIdType npts, const vtkIdType* pts)
   {
-    if (!options.TextureCoordinatesArray.empty())
+    // Every id indexes the leaf's points and point arrays: one outside them is an error, whether
+    // or not the cell would be rendered (already checked for grids and polydata).
+    for (vtkIdType i = 0; i < npts; ++i)
     {
-      tcoords = RequireArray(
-        pd, options.TextureCoordinatesArray, "texture coordinate", 2, 3, leafName, error);
-      if (!tcoords)
+      if (pts[i] < 0 || pts[i] >= this->Points)
+      {
+        this->Error = PointIdError(c, pts[i], this->Points, this->LeafName);
         return false;
+      }
     }
-    else if (!(tcoords = pd->GetTCoords()))
+    const vtkIdType expected = FixedNodeCount(type);
+    if (expected != 0 && npts != expected)
     {
-      error = leafName + " has no active texture coordinates; name an array with "
-                         "SetTextureCoordinatesArrayName() (point arrays: " +
-        ListPointArrays(pd) + ")";
+      std::ostringstream os;
+      os << "cell " << c << " of " << this->LeafName << " is a " << CellTypeName(type)
+         << " with " << npts << " points; a " << CellTypeName(type) << " has " << expected;
+      this->Error = os.str();
       return false;
     }
-    else if (tcoords->GetNumberOfComponents() < 2)
+    if (const auto element = SurfaceElement(type, npts))
     {
-      error = "the texture coordinates of " + leafName + " have " +
-        std::to_string(tcoords->GetNumberOfComponents()) + " component(s); 2 expected";
-      return false;
+      this->Add(*element, c, pts, pts + npts);
+      return true;
+    }
+    if (!IsSupportedVolume(type))
+      return this->Unsupported(c, this->Described(type, npts));
+    int faceType = VTK_EMPTY_CELL;
+    const VolumeTemplate* t = this->Volumes.Get(type, faceType);
+    if (!t || t->Points != npts)
+    {
+      std::string what = this->Described(type, npts);
+      what += !t ? " whose faces include " + CellTypeName(faceType) + " cells"
+                 : " (" + std::to_string(t->Points) + " expected)";
+      return this->Unsupported(c, what);
+    }
+    for (const FaceTemplate& f : t->Faces)
+    {
+      PendingFace p{ f.Type, c, this->FaceNodes.size(), { -1, -1, -1, -1 } };
+      const int corners = f.Type == ElementType::Tri3 || f.Type == ElementType::Tri6 ? 3 : 4;
+      for (std::size_t i = 0; i < f.Local.size(); ++i)
+      {
+        this->FaceNodes.push_back(pts[f.Local[i]]);
+        if (static_cast<int>(i) < corners)
+          p.Key[i] = pts[f.Local[i]];
+      }
+      std::sort(p.Key.begin(), p.Key.begin() + corners);
+      ++this->FaceCount[p.Key];
+      this->Faces.push_back(p);
+    }
+    return true;
+  }
+
+  // The faces no other volume cell of the leaf shares.
+  void AddBoundaryFaces()
+  {
+    for (const PendingFace& f : this->Faces)
+    {
+      if (this->FaceCount[f.Key] != 1)
+        continue;
+      const auto first = this->FaceNodes.begin() + static_cast<std::ptrdiff_t>(f.Offset);
+      this->Add(f.Type, f.Cell, first, first + dicraster::nodeCount(f.Type));
     }
   }
 
-  std::array<Group, 5> groups;
-  VolumeFaces volumeFaces;
-  std::vector<PendingFace> faces;
-  std::vector<vtkIdType> faceNodes;
-  std::unordered_map<FaceKey, int, FaceKeyHash> faceCount;
+  template <class It>
+  void Add(ElementType type, vtkIdType cell, It first, It last)
+  {
+    Group& g = this->Result->Groups[static_cast<int>(type)];
+    g.Nodes.insert(g.Nodes.end(), first, last);
+    g.Cells.push_back(cell);
+    for (It i = first; i != last; ++i)
+      this->Result->MaxPointId = std::max(this->Result->MaxPointId, static_cast<vtkIdType>(*i));
+  }
 
-  auto unsupported = [&](vtkIdType cell, const std::string& what) {
+  static std::string Described(int type, vtkIdType npts)
+  {
     std::ostringstream os;
-    os << "cell " << cell << " of " << leafName << " is " << what;
-    if (options.SkipUnsupportedCells)
+    os << "a " << CellTypeName(type) << " (type " << type << ") cell with " << npts << " points";
+    return os.str();
+  }
+
+  bool Unsupported(vtkIdType cell, const std::string& what)
+  {
+    std::ostringstream os;
+    os << "cell " << cell << " of " << this->LeafName << " is " << what;
+    if (this->Options.SkipUnsupportedCells)
     {
-      if (out.SkippedCells++ == 0)
-        out.FirstSkipped = os.str();
+      if (this->Out.SkippedCells++ == 0)
+        this->Out.FirstSkipped = os.str();
       return true;
     }
     os << "; DICRaster renders triangles and quadrilaterals (linear, quadratic, biquadratic, "
           "Lagrange of order <= 2) and the boundary of tetrahedra, hexahedra, wedges and "
           "pyramids (linear and quadratic). SetSkipUnsupportedCells(true) skips the others.";
-    error = os.str();
+    this->Error = os.str();
     return false;
-  };
-
-  const vtkIdType points = leaf->GetNumberOfPoints();
-  const bool walked = ForEachCell(leaf, [&](vtkIdType c, int type, vtkIdType npts,
-                                          const vtkIdType* pts) {
-    // VTK takes any ids into a cell array (vtkUnstructuredGrid::SetCells checks none), and every
-    // id below indexes the leaf's points and point arrays: one outside them is an error, whether
-    // or not the cell would be rendered.
-    for (vtkIdType i = 0; i < npts; ++i)
-    {
-      if (pts[i] < 0 || pts[i] >= points)
-      {
-        std::ostringstream os;
-        os << "cell " << c << " of " << leafName << " uses point id " << pts[i] << ", but "
-           << leafName << " has " << points << " points";
-        error = os.str();
-        return false;
-      }
-    }
-    if (const auto element = SurfaceElement(type, npts))
-    {
-      Group& g = groups[static_cast<int>(*element)];
-      g.Nodes.insert(g.Nodes.end(), pts, pts + npts);
-      g.Cells.push_back(c);
-      return true;
-    }
-    if (!IsSupportedVolume(type))
-    {
-      std::ostringstream os;
-      os << "a " << CellTypeName(type) << " (type " << type << ") cell with " << npts
-         << " points";
-      return unsupported(c, os.str());
-    }
-    int faceType = VTK_EMPTY_CELL;
-    const VolumeTemplate* t = volumeFaces.Get(type, faceType);
-    if (!t || t->Points != npts)
-    {
-      std::ostringstream os;
-      os << "a " << CellTypeName(type) << " (type " << type << ") cell with " << npts
-         << " points";
-      if (!t)
-        os << " whose faces include " << CellTypeName(faceType) << " cells";
-      else
-        os << " (" << t->Points << " expected)";
-      return unsupported(c, os.str());
-    }
-    for (const FaceTemplate& f : t->Faces)
-    {
-      PendingFace p{ f.Type, c, faceNodes.size(), { -1, -1, -1, -1 } };
-      const int corners =
-        f.Type == ElementType::Tri3 || f.Type == ElementType::Tri6 ? 3 : 4;
-      for (std::size_t i = 0; i < f.Local.size(); ++i)
-      {
-        faceNodes.push_back(pts[f.Local[i]]);
-        if (static_cast<int>(i) < corners)
-          p.Key[i] = pts[f.Local[i]];
-      }
-      std::sort(p.Key.begin(), p.Key.begin() + corners);
-      ++faceCount[p.Key];
-      faces.push_back(p);
-    }
-    return true;
-  });
-  if (!walked)
-    return false;
-  for (const PendingFace& f : faces)
-  {
-    if (faceCount[f.Key] != 1)
-      continue;
-    Group& g = groups[static_cast<int>(f.Type)];
-    const auto n = static_cast<std::size_t>(dicraster::nodeCount(f.Type));
-    g.Nodes.insert(g.Nodes.end(), faceNodes.begin() + f.Offset, faceNodes.begin() + f.Offset + n);
-    g.Cells.push_back(f.Cell);
   }
 
-  // One Core mesh per element type, holding only the points its elements use.
-  std::vector<vtkIdType> local(static_cast<std::size_t>(points), -1);
+  const std::string& LeafName;
+  const ConversionOptions& Options;
+  ConvertedScene& Out;
+  std::string& Error;
+  vtkIdType Points = 0;
+  SurfaceCells* Result = nullptr;
+  VolumeFaces Volumes;
+  std::vector<PendingFace> Faces;
+  std::vector<vtkIdType> FaceNodes;
+  std::unordered_map<FaceKey, int, FaceKeyHash> FaceCount;
+};
+
+// ---- Core meshes: one per element type, holding only the points its elements use.
+
+// The points, displacement and shader values of the points `used` (leaf ids), each checked.
+bool FillMeshData(vtkDataSet* leaf, const std::vector<vtkIdType>& used, const LeafArrays& arrays,
+  const ConversionOptions& options, const std::string& leafName, dicraster::Mesh& mesh,
+  std::string& error)
+{
+  // Gathered array by array, each through its own value type (a virtual GetPoint/GetTuple per
+  // point and array cost several times the copy), then checked point by point in the order the
+  // messages always had.
+  mesh.points = GatherPoints(leaf, used);
+  std::vector<double> disp, values, uv;
+  if (arrays.Displacement)
+    disp = Gather(arrays.Displacement, used, 3);
+  for (std::size_t k = 0; k < used.size(); ++k)
+  {
+    const double* x = mesh.points.data() + 3 * k;
+    if (!Finite(x, 3))
+    {
+      std::ostringstream os;
+      os << "point " << used[k] << " of " << leafName << " has a non-finite coordinate (" << x[0]
+         << ", " << x[1] << ", " << x[2] << ")";
+      error = os.str();
+      return false;
+    }
+    const double* u = arrays.Displacement ? disp.data() + 3 * k : nullptr;
+    if (u && !Finite(u, 3))
+    {
+      std::ostringstream os;
+      os << "displacement '" << options.DisplacementArray << "' of point " << used[k] << " of "
+         << leafName << " is not finite (" << u[0] << ", " << u[1] << ", " << u[2] << ")";
+      error = os.str();
+      return false;
+    }
+  }
+  const int channels = arrays.Nodal ? arrays.Nodal->GetNumberOfComponents() : 0;
+  if (arrays.Nodal)
+    values = Gather(arrays.Nodal, used, channels);
+  if (arrays.UV)
+    uv = Gather(arrays.UV, used, 2);
+  if (arrays.Displacement)
+    mesh.displacements.push_back(std::move(disp));
+  switch (options.Shading)
+  {
+    case ShadingKind::Nodal:
+      mesh.shader = dicraster::NodalShader{ channels, std::move(values) };
+      break;
+    case ShadingKind::Texture:
+      mesh.shader = dicraster::TextureShader{ std::move(uv), options.Texture, options.Kernel,
+        dicraster::KernelEvaluation::Direct };
+      break;
+    case ShadingKind::Analytic:
+      mesh.shader = dicraster::AnalyticShader{ options.Function, options.Domain,
+        options.Parameters, std::move(uv) };
+      break;
+  }
+  return true;
+}
+
+bool AppendMeshes(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
+  const ConversionOptions& options, const LeafArrays& arrays, SurfaceCells& cells,
+  ConvertedScene& out, std::string& error)
+{
+  if (cells.MaxPointId < 0)
+    return true; // nothing to render (a vtkImageData's implicit points are not allocated for)
+  std::vector<vtkIdType> local(static_cast<std::size_t>(cells.MaxPointId) + 1, -1);
   for (int k = 0; k < 5; ++k)
   {
-    Group& g = groups[k];
+    Group& g = cells.Groups[k];
     if (g.Cells.empty())
       continue;
     const auto type = static_cast<ElementType>(k);
@@ -573,61 +959,31 @@ bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
     }
     for (vtkIdType id : used)
       local[id] = -1;
-    // Gathered array by array, each through its own value type (a virtual GetPoint/GetTuple per
-    // point and array cost several times the copy), then checked point by point in the order
-    // the messages always had.
-    mesh.points = GatherPoints(leaf, used);
-    std::vector<double> disp, values, uv;
-    if (displacement)
-      disp = Gather(displacement, used, 3);
-    for (std::size_t k = 0; k < used.size(); ++k)
-    {
-      const double* x = mesh.points.data() + 3 * k;
-      if (!Finite(x, 3))
-      {
-        std::ostringstream os;
-        os << "point " << used[k] << " of " << leafName << " has a non-finite coordinate ("
-           << x[0] << ", " << x[1] << ", " << x[2] << ")";
-        error = os.str();
-        return false;
-      }
-      const double* u = displacement ? disp.data() + 3 * k : nullptr;
-      if (u && !Finite(u, 3))
-      {
-        std::ostringstream os;
-        os << "displacement '" << options.DisplacementArray << "' of point " << used[k]
-           << " of " << leafName << " is not finite (" << u[0] << ", " << u[1] << ", " << u[2]
-           << ")";
-        error = os.str();
-        return false;
-      }
-    }
-    const int channels = nodal ? nodal->GetNumberOfComponents() : 0;
-    if (nodal)
-      values = Gather(nodal, used, channels);
-    if (tcoords)
-      uv = Gather(tcoords, used, 2);
-    if (displacement)
-      mesh.displacements.push_back(std::move(disp));
-    switch (options.Shading)
-    {
-      case ShadingKind::Nodal:
-        mesh.shader = dicraster::NodalShader{ channels, std::move(values) };
-        break;
-      case ShadingKind::Texture:
-        mesh.shader = dicraster::TextureShader{ std::move(uv), options.Texture, options.Kernel,
-          dicraster::KernelEvaluation::Direct };
-        break;
-      case ShadingKind::Analytic:
-        mesh.shader =
-          dicraster::AnalyticShader{ options.Function, options.Domain, options.Parameters,
-            std::move(uv) };
-        break;
-    }
+    if (!FillMeshData(leaf, used, arrays, options, leafName, mesh, error))
+      return false;
     out.Scene.meshes.push_back(std::move(mesh));
     out.Origins.push_back(MeshOrigin{ leafIndex, std::move(g.Cells) });
   }
   return true;
+}
+}
+
+bool AppendLeaf(vtkDataSet* leaf, int leafIndex, const std::string& leafName,
+  const ConversionOptions& options, ConvertedScene& out, std::string& error)
+{
+  if (!leaf)
+  {
+    error = leafName + " is not a vtkDataSet";
+    return false;
+  }
+  LeafArrays arrays;
+  if (!FindArrays(leaf, options, leafName, arrays, error) ||
+    !ValidateTopology(leaf, leafName, error))
+    return false;
+  SurfaceCells cells;
+  SurfaceCollector collector(leafName, options, out, error);
+  return collector.Collect(leaf, cells) &&
+    AppendMeshes(leaf, leafIndex, leafName, options, arrays, cells, out, error);
 }
 
 std::shared_ptr<const dicraster::Texture> ToCoreTexture(
@@ -655,6 +1011,14 @@ std::shared_ptr<const dicraster::Texture> ToCoreTexture(
       std::to_string(channels) + " components; 1 (grey) or 3 (RGB) expected");
   }
   const vtkIdType n = scalars->GetNumberOfTuples();
+  if (n != static_cast<vtkIdType>(dims[0]) * dims[1])
+  {
+    std::ostringstream os;
+    os << "the texture image's scalars '" << (scalars->GetName() ? scalars->GetName() : "")
+       << "' have " << n << " tuples, but the image has " << dims[0] << " x " << dims[1]
+       << " points";
+    throw dicraster::InputError(os.str());
+  }
   std::vector<double> texels(static_cast<std::size_t>(n) * channels);
   if (!vtkArrayDispatch::Dispatch::Execute(scalars, CopyValues{}, texels.data()))
     CopyValues{}(scalars, texels.data()); // an array type outside the dispatch list
