@@ -37,3 +37,13 @@ vtk_module_wrap_python(
   CMAKE_DESTINATION  "${CMAKE_INSTALL_LIBDIR}/cmake/dicraster"
   INSTALL_HEADERS    OFF
   BUILD_STATIC       OFF)
+
+# A C++ test of the module (issue 17): vtkDICRasterFilter's "Camera Rig" output port.
+if (DICRASTER_BUILD_TESTING)
+  add_executable(dicraster-camera-rig-test Testing/TestDICCameraRig.cxx)
+  target_link_libraries(dicraster-camera-rig-test PRIVATE DICRaster::Filters
+    VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersSources)
+  target_compile_options(dicraster-camera-rig-test PRIVATE -Wall -Wextra)
+  add_test(NAME dicraster-camera-rig-cxx COMMAND dicraster-camera-rig-test)
+  set_tests_properties(dicraster-camera-rig-cxx PROPERTIES TIMEOUT 120 LABELS "vtk")
+endif ()

@@ -57,8 +57,17 @@ if (DICRASTER_BUILD_TESTING)
     TIMEOUT 300 LABELS "vtk;plugin"
     # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  # 1b. pvpython: the "Camera Rig" output port (issue 17): its name and view hint, shown on Apply,
+  #     the geometry of a distorted stereo rig against an independent back-projection.
+  add_test(NAME dicraster-plugin-rig
+    COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} --force-offscreen-rendering
+            ${testing_dir}/test_rig_plugin.py "${plugin_so}")
+  set_tests_properties(dicraster-plugin-rig PROPERTIES
+    TIMEOUT 300 LABELS "vtk;plugin"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   if (DICRASTER_XVFB)
-    set_tests_properties(dicraster-plugin-pvpython PROPERTIES RESOURCE_LOCK xvfb)
+    set_tests_properties(dicraster-plugin-pvpython dicraster-plugin-rig PROPERTIES
+      RESOURCE_LOCK xvfb)
     # 3. The example state file loads on the bundled data and shows both cameras' images.
     add_test(NAME dicraster-paraview-state
       COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} ${testing_dir}/test_state.py

@@ -20,8 +20,15 @@
         Position / Focal Point / View Up properties (Examples/ParaView/dic_camera_from_view.py is
         a macro that does it). For a speckle texture connect "DIC Speckle Pattern" or an image
         file opened in ParaView (PNG, TIFF) to the Texture input (Change Input) and set Shading to
-        Texture; the mesh needs texture coordinates (e.g. from Texture Map To Plane).
+        Texture; the mesh needs texture coordinates (e.g. from Texture Map To Plane). The second
+        output, "Camera Rig", shows the cameras in the 3-D view: per camera its optical centre,
+        optical axis, the rays through the four sensor corners (through the distorted corners for
+        a lens with distortion) and the sensor outline, drawn to the depth of the mesh's centre,
+        with a camera_id cell array. Examples/ParaView/dic_rig_layout.py is a macro that arranges
+        the mesh and the rig in a 3-D view beside one view per camera image.
       </Documentation>
+      <OutputPort name="Camera Images" index="0" id="port0"/>
+      <OutputPort name="Camera Rig" index="1" id="port1"/>
 
       <InputProperty name="Input" command="SetInputConnection" port_index="0">
         <ProxyGroupDomain name="groups">
@@ -595,8 +602,11 @@
 
       <Hints>
         <ShowInMenu category="DIC"/>
-        <!-- images as images (the default for a multiblock of them would be Outline) -->
+        <!-- images as images (the default for a multiblock of them would be Outline); the rig's
+             lines as lines -->
         <RepresentationType view="RenderView" type="Surface"/>
+        <!-- the rig goes to the 3-D view when the filter is applied -->
+        <View type="RenderView" port="1"/>
       </Hints>
     </SourceProxy>
   </ProxyGroup>
