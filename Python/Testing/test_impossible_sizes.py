@@ -203,8 +203,9 @@ def test_a_run_failing_later_is_incomplete_and_resumes(tmp_path):
     left = sorted(os.listdir(out))
     assert left == ["cam0.yaml", "cam0_0000.tiff", "cam1.yaml", "cam1_0000.tiff",
                     "dicraster-record.jsonl"], left
-    files = dicraster.render_sequence(DeformingBlock(3), rig(64, 48), out, displacement="disp",
-                                      progress=False, resume=True)
+    # The same source (the record's fingerprint names its class), now good at every frame.
+    files = dicraster.render_sequence(FailsOnFrame(3, bad=None), rig(64, 48), out,
+                                      displacement="disp", progress=False, resume=True)
     assert files.rendered == 4 and sorted(files.kept) == ["cam0.yaml", "cam0_0000.tiff",
                                                          "cam1.yaml", "cam1_0000.tiff"]
     assert os.path.isfile(files.manifest)
