@@ -5,9 +5,10 @@
 
 The state: data/plate_quad8.vtu -> "DIC Camera Images" (Camera Rig Stereo, 20 degrees, the default
 2464 x 2056, 3.45 um, 50 mm cameras framing the plate, its 'displacement' applied) textured with
-"DIC Speckle Pattern" (about 4 camera pixels per speckle), and the two camera images side by side in
-two 2D render views, grey levels 0-255 black to white. The data file is stored as the relative path
-data/plate_quad8.vtu; open the state with File > Load State, "Search files under specified
+"DIC Speckle Pattern" (about 4 camera pixels per speckle), in the ready layout of the macro
+dic_rig_layout.py: a 3-D view of the plate and the filter's "Camera Rig" output beside the two
+camera images in 2D views, a linear grey map over the texture's range. The data file is stored as
+the relative path data/plate_quad8.vtu; open the state with File > Load State, "Search files under specified
 directory" = Examples/ParaView/data (or LoadState(..., data_directory=...) in Python), with the
 DICRaster plugin loaded.
 """
@@ -18,6 +19,9 @@ import sys
 import paraview.simple as pvs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from dic_rig_layout import ready_layout  # noqa: E402
+
 DATA = os.path.join(HERE, "data", "plate_quad8.vtu")
 STATE = os.path.join(HERE, "dic_stereo.pvsm")
 
@@ -38,36 +42,7 @@ def build():
     images.Shading = "Texture"
     images.DisplacementArray = "displacement"
 
-    lut = pvs.GetColorTransferFunction("intensity")
-    lut.ColorSpace = "RGB"
-    lut.RGBPoints = [0.0, 0.0, 0.0, 0.0, 255.0, 1.0, 1.0, 1.0]
-    lut.AutomaticRescaleRangeMode = "Never"
-
-    layout = pvs.CreateLayout("DIC stereo")
-    views = [pvs.CreateView("RenderView"), None]
-    pvs.AssignViewToLayout(view=views[0], layout=layout, hint=0)
-    layout.SplitHorizontal(0, 0.5)
-    views[1] = pvs.CreateView("RenderView")
-    pvs.AssignViewToLayout(view=views[1], layout=layout, hint=2)
-    for i, name in enumerate(["camera0", "camera1"]):
-        block = pvs.ExtractBlock(registrationName=name, Input=images, Selectors=["/Root/" + name])
-        view = views[i]
-        display = pvs.Show(block, view)
-        display.SetRepresentationType("Surface")
-        pvs.ColorBy(display, ("POINTS", "intensity"))
-        display.SetScalarBarVisibility(view, False)
-        display.Ambient = 1.0
-        display.Diffuse = 0.0
-        view.InteractionMode = "2D"
-        view.OrientationAxesVisibility = 0
-        pvs.Render(view)  # (the first render of a view resets its camera)
-        # Fit the sensor: the image's points span 0..w-1, 0..h-1 (spacing 1).
-        w, h = images.ImageSize
-        view.CameraFocalPoint = [0.5 * (w - 1), 0.5 * (h - 1), 0.0]
-        view.CameraPosition = [0.5 * (w - 1), 0.5 * (h - 1), 10.0 * w]
-        view.CameraViewUp = [0.0, 1.0, 0.0]
-        view.CameraParallelScale = 0.5 * (h - 1) * 1.02
-        view.CameraParallelProjection = 1
+    ready_layout(images, name="DIC stereo")
     pvs.SetActiveSource(images)
     return images
 

@@ -65,7 +65,7 @@ def check_shown_on_apply(images):
     controller = vtkSMParaViewPipelineControllerWithRendering()
     for port in range(images.SMProxy.GetNumberOfOutputPorts()):
         controller.ShowInPreferredView(images.SMProxy, port, view.SMProxy)
-    rig = pvs.GetDisplayProperties(pvs.OutputPort(images, 1), view)
+    rig = servermanager.GetRepresentation(pvs.OutputPort(images, 1), view)  # (makes none)
     assert rig is not None and rig.Visibility == 1, "the rig is not shown on Apply"
     assert rig.Representation == "Surface", rig.Representation
     pvs.Render(view)
