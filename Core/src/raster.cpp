@@ -93,7 +93,7 @@ void reachOverlaps(const RasterContext& ctx, std::int64_t begin, std::int64_t en
             [&]<ElementType T>(const PreparedElements<T>& elements) {
                 if constexpr (ElementTraits<T>::kTriangle) {
                     const auto& el = elements[o.element];
-                    if (el.path == Pathway::Tri3) o = tri3Reach(el, o, s.samples);
+                    if (el.path == Pathway::Tri3) o = tri3Reach(el, o, ctx.fill.domain_tolerance, s.samples);
                 }
             },
             ctx.scene.meshes[o.mesh].elements);
@@ -129,14 +129,15 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                 const auto& el = elements[o.element];
                 switch (el.path) {
                     case Pathway::Tri3:
-                        if constexpr (ElementTraits<T>::kTriangle) coverTri3(el, o, local, ctx.simd, s);
+                        if constexpr (ElementTraits<T>::kTriangle)
+                            coverTri3(el, o, local, ctx.fill.domain_tolerance, ctx.simd, s);
                         return;
                     case Pathway::Linear:
-                        return coverLinear<T>(el, mesh.linear, o, local, ctx.grid.S, s);
+                        return coverLinear<T>(el, mesh.linear, o, local, ctx.grid.S, ctx.fill.domain_tolerance, s);
                     case Pathway::Cells:
                         if constexpr (T != ElementType::Tri3)
                             coverCells<T>(el, std::get<PreparedCells<T>>(mesh.cells), o, local, ctx.grid.S,
-                                          ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                                          ctx.newton, ctx.fill, ctx.simd, s);
                         return;
                     case Pathway::Homogeneous:
                         if constexpr (ElementTraits<T>::kTriangle) coverHomogeneous(el, o, local, s);
@@ -147,7 +148,7 @@ void rasterTile(const RasterContext& ctx, int tile, TileScratch& s, Image& image
                     case Pathway::Newton:
                     case Pathway::Quad4:
                         if constexpr (T != ElementType::Tri3)
-                            coverNewton<T>(el, o, local, ctx.newton, ctx.domain_tolerance, ctx.simd, s);
+                            coverNewton<T>(el, o, local, ctx.newton, ctx.fill, ctx.simd, s);
                         return;
                 }
             },

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "binning.hpp"
+#include "kernels/fill_rule.hpp"
 #include "kernels/tile_scratch.hpp"
 
 #include <dicraster/render.hpp>
@@ -15,7 +16,7 @@ struct RasterContext {
     const PreparedScene& scene;
     const TileBins& bins;
     NewtonSettings newton;
-    double domain_tolerance;
+    FillRule fill;  // the camera's pixel axes and the domain tolerance (kernels/fill_rule.hpp)
     double background;
     bool truth;
     bool simd;

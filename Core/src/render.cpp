@@ -262,7 +262,8 @@ RenderResult renderValidated(const Renderer::Impl& im, const Scene& scene, int f
                        .det_tolerance = opt.det_tolerance,
                        .max_iterations = opt.max_newton_iterations,
                        .focal = std::max(K.fx, K.fy)},
-        opt.domain_tolerance, opt.background, opt.truth, opt.simd, opt.depth_test};
+        detail::FillRule{.fx = K.fx, .fy = K.fy, .skew = K.skew, .domain_tolerance = opt.domain_tolerance},
+        opt.background, opt.truth, opt.simd, opt.depth_test};
 
     const int tiles = im.grid.tileCount();
     std::vector<std::uint8_t> is_active(tiles, 0);

@@ -7,6 +7,7 @@ add_executable(dicraster-core-tests
   test_render.cpp
   test_parallelogram.cpp
   test_tri3_coverage.cpp
+  test_fill_rule.cpp
   test_scene_needs.cpp
   test_simd_shading.cpp
   test_validation.cpp

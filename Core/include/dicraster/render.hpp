@@ -44,8 +44,10 @@ struct RenderOptions {
     std::size_t memory_budget = 0;
     // Newton (eq. 27): iterate until the residual is below 1e-11 px or the step below
     // step_tolerance (parent units), and accept a root when its residual, converted to pixels, is below residual_tolerance_px, |det J| in
-    // pixels^2 per parent unit^2 is above det_tolerance, and it lies inside the parent domain
-    // enlarged by domain_tolerance (parent units; keeps shared edges watertight).
+    // pixels^2 per parent unit^2 is above det_tolerance, and it lies on the element. A sample on
+    // an element's boundary belongs to one side of it only (the top-left fill rule, decided within
+    // 1e-10 px of the edge: Core/src/kernels/fill_rule.hpp); domain_tolerance (parent units) caps
+    // that band, for every pathway, so that no root or barycentric lies further outside its domain.
     double step_tolerance = 1e-13;
     double residual_tolerance_px = 1e-8;
     double det_tolerance = 1e-12;

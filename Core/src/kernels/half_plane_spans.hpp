@@ -11,8 +11,8 @@
 
 namespace dicraster::detail {
 
-// An inside test l_e(q) = a_e qx + b_e qy + c_e >= -tolerance for every e (eq. 23's barycentrics,
-// say), solved for the columns of each row of a
+// An inside test l_e(q) = a_e qx + b_e qy + c_e >= lower_e for every e (eq. 23's barycentrics
+// against their fill-rule bounds, say), solved for the columns of each row of a
 // tile's regular sample grid: along a row each l_e is affine in qx, so the samples that can pass
 // form one interval, and its ends move linearly down the rows. Set up once per element and tile.
 // The intervals are widened by the test's rounding and by a sample on each side, so that no
@@ -24,7 +24,7 @@ class HalfPlaneSpans {
 
     // Lines [0, count), count <= kMax; rows [y0, y1) of `samples` (regular): column i of row j
     // sits at (qx[0] + i / S, qy of row 0 + j / S).
-    HalfPlaneSpans(const double* a, const double* b, const double* c, int count, double tolerance,
+    HalfPlaneSpans(const double* a, const double* b, const double* c, int count, const double* lower,
                    const TileSamples& samples, int y0, int y1) {
         constexpr double kRounding = 1e-12;  // relative, far above the few ulps the tests are evaluated with
         const double h = 1.0 / samples.S, qx0 = samples.qx[0], qy0 = samples.qy[0];
@@ -32,8 +32,8 @@ class HalfPlaneSpans {
         for (int e = 0; e < std::min(count, kMax); ++e) {
             // l_e along row j, at the row's start: r(j) = b_e qy(j) + c_e.
             const double r_top = b[e] * (qy0 + y0 * h) + c[e], r_bottom = b[e] * (qy0 + (y1 - 1) * h) + c[e];
-            const double slack =
-                tolerance +
+            const double slack =  // the test passes where l_e >= -slack, at most
+                -lower[e] +
                 kRounding * (std::fabs(a[e]) * qx_far + std::max(std::fabs(r_top), std::fabs(r_bottom)) + 1.0);
             if (a[e] == 0.0) {  // the line is a row: it passes or fails the rows whole
                 if (std::isfinite(r_top) && std::isfinite(r_bottom) && r_top < -slack && r_bottom < -slack) empty_ = true;

@@ -7,6 +7,7 @@
 #include "../simd/hull_compact.hpp"
 #include "../simd/newton_batch.hpp"
 #include "seed_lattice.hpp"
+#include "fill_rule.hpp"
 
 #include <dicraster/inverse_map.hpp>
 
@@ -127,7 +128,7 @@ double facing(const ClipNodes<G>& c, double xi, double eta) {
 // `folded`: several seeds per point and the nearest root.
 template <ElementType T, ElementType G>
 void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, const SampleBox& o, std::int32_t k,
-                     const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s,
+                     const NewtonSettings& settings, const FillRule& rule, bool simd, TileScratch& s,
                      const CellMap* map = nullptr, bool folded = false, bool cull = false) {
     if (o.empty()) return;
     constexpr auto seeds = fallbackSeeds<T>();
@@ -198,7 +199,7 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
                 if (cull && !(facing<G>(clip, again.xi[a], again.eta[a]) < 0.0)) continue;
                 double rx = again.xi[a], ry = again.eta[a];
                 if (map) map->apply(rx, ry, rx, ry);
-                if (!insideParentDomain<T>(rx, ry, domain_tolerance)) continue;
+                if (!onElement<T>(clip, again.xi[a], again.eta[a], rx, ry, map, rule)) continue;
                 xi = rx, eta = ry, depth = again.depth[a], found = true;
             }
             if (found) write(batch.sample[q], xi, eta, depth);
@@ -223,8 +224,11 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
             if (batch.converged[q] == 0.0) [[unlikely]]
                 found = retry(q, xi, eta, depth);
             const std::size_t t = batch.sample[q];
-            s.showIf(found & insideParentDomain<T>(xi, eta, domain_tolerance) & s.nearer(t, depth), t, depth, k, xi,
-                     eta);
+            // Inside by more than the fill rule's band: comparisons only; within it, onElement.
+            bool on = insideParentDomain<T>(xi, eta, -rule.domain_tolerance);
+            if (!on && found && insideParentDomain<T>(xi, eta, rule.domain_tolerance)) [[unlikely]]
+                on = onElement<T>(clip, xi, eta, xi, eta, nullptr, rule);
+            s.showIf(found & on & s.nearer(t, depth), t, depth, k, xi, eta);
         }
         return;
     }
@@ -238,8 +242,9 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
         // sheets) shows its front-facing root: once found, no other seed can beat it.
         if (found && folded && cull && !(facing<G>(clip, xi, eta) < 0.0)) found = false;
         const bool settled = found && folded && cull;
+        const double s_root = xi, t_root = eta;  // the sub-cell's coordinate, for the fill rule
         if (found && map) map->apply(xi, eta, xi, eta);
-        if (found && !insideParentDomain<T>(xi, eta, domain_tolerance)) found = false;
+        if (found && !onElement<T>(clip, s_root, t_root, xi, eta, map, rule)) found = false;
         if (folded && !settled) {
             // The first root (if any) waits in this batch's slot q for the seeds' roots.
             batch.xi[q] = xi, batch.eta[q] = eta, batch.depth[q] = depth, batch.converged[q] = found ? 1.0 : 0.0;
@@ -254,16 +259,16 @@ void coverNewtonWith(const PreparedElement<T>& el, const ClipNodes<G>& clip, con
 
 template <ElementType T>
 void coverNewton(const PreparedElement<T>& el, const Overlap& ov, std::int32_t k, const NewtonSettings& settings,
-                 double domain_tolerance, bool simd, TileScratch& s) {
+                 const FillRule& rule, bool simd, TileScratch& s) {
     const SampleBox o{ov.x0, ov.y0, ov.x1, ov.y1};
     if constexpr (T == ElementType::Quad8 || T == ElementType::Quad9) {
         if (el.path == Pathway::Quad4) {
             coverNewtonWith<T, ElementType::Quad4>(el, cornerNodes<ElementType::Quad4>(el.clip), o, k, settings,
-                                                   domain_tolerance, simd, s);
+                                                   rule, simd, s);
             return;
         }
     }
-    coverNewtonWith<T, T>(el, el.clip, o, k, settings, domain_tolerance, simd, s);
+    coverNewtonWith<T, T>(el, el.clip, o, k, settings, rule, simd, s);
 }
 
 }  // namespace dicraster::detail

@@ -9,8 +9,10 @@
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
 #include "tri3_edge_function.hpp"
+#include "fill_rule.hpp"
 #include "../simd/parallelogram_cover.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dicraster::detail {
@@ -33,9 +35,17 @@ inline bool parallelogramHomography(const double qx[4], const double qy[4], cons
             row.h[r] += p, row.f[r] += xi[i] * p, row.g[r] += eta[i] * p;
         }
     }
-    row.bound = 1.0 + domain_tolerance;
     for (int r = 0; r < 3; ++r)
         if (!std::isfinite(row.h[r]) || !std::isfinite(row.f[r]) || !std::isfinite(row.g[r])) return false;
+    // The edges' inside functions h + f, h - f, h + g, h - g grow by h = 1 / W per parent unit:
+    // the band's cap in their units is the domain tolerance times the smallest corner 1 / W.
+    const double per_unit = 1.0 / std::max({W[0], W[1], W[2], W[3]});
+    const double cap = domain_tolerance * per_unit;
+    const double sign[4] = {1.0, -1.0, 1.0, -1.0};
+    for (int e = 0; e < 4; ++e) {
+        const double* m = e < 2 ? row.f : row.g;
+        row.lower[e] = fillBound(row.h[0] + sign[e] * m[0], row.h[1] + sign[e] * m[1], cap);
+    }
     return true;
 }
 
@@ -55,9 +65,10 @@ inline void coverParallelogram(const PreparedElement<T>& el, const Overlap& o, s
         const double h = e.h[0] * qx + e.h[1] * qy + e.h[2];
         const double f = e.f[0] * qx + e.f[1] * qy + e.f[2];
         const double g = e.g[0] * qx + e.g[1] * qy + e.g[2];
-        const double limit = e.bound * h;
-        // |xi| <= 1 + tolerance as |xi / W| <= (1 + tolerance) / W: no divide for the test.
-        if (!(h > 0.0) || !(std::fabs(f) <= limit) || !(std::fabs(g) <= limit)) return;
+        // The SIMD row's tests, in its order.
+        if (!(h > 0.0) || !(h + f >= e.lower[0]) || !(h - f >= e.lower[1]) || !(h + g >= e.lower[2]) ||
+            !(h - g >= e.lower[3]))
+            return;
         const double z = 1.0 / h;
         if (s.nearer(t, z)) s.show(t, z, k, f * z, g * z);
     });

@@ -67,18 +67,19 @@ private:
 // (xa, ya), ... are the vertices' parent coordinates.
 inline void coverLinearTriangle(const LinearVertex& A, const LinearVertex& B, const LinearVertex& C, double xa,
                                 double ya, double xb, double yb, double xc, double yc, const SampleRanges& ranges,
-                                std::int32_t k, TileScratch& s) {
+                                std::int32_t k, double domain_tolerance, TileScratch& s) {
     const SampleBox r = ranges.of(std::min({A.qx, B.qx, C.qx}), std::min({A.qy, B.qy, C.qy}),
                                   std::max({A.qx, B.qx, C.qx}), std::max({A.qy, B.qy, C.qy}));
     if (r.empty()) return;
     const double x[3] = {A.qx, B.qx, C.qx}, y[3] = {A.qy, B.qy, C.qy};
-    double a[3], b[3], c[3];
+    double a[3], b[3], c[3], lo[3];
     if (!barycentricCoefficients(x, y, a, b, c)) return;  // zero projected area
+    barycentricBounds(a, b, domain_tolerance, lo);  // the fill rule, shared edges inside the element too
     s.forEachSample(r.x0, r.y0, r.x1, r.y1, [&](std::size_t t, double qx, double qy) {
         const double l0 = a[0] * qx + b[0] * qy + c[0];
         const double l1 = a[1] * qx + b[1] * qy + c[1];
         const double l2 = a[2] * qx + b[2] * qy + c[2];
-        if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) return;
+        if (!(l0 >= lo[0]) || !(l1 >= lo[1]) || !(l2 >= lo[2])) return;
         const double p0 = l0 * A.inv_w, p1 = l1 * B.inv_w, p2 = l2 * C.inv_w;
         const double z = 1.0 / (p0 + p1 + p2);
         if (s.nearer(t, z)) s.show(t, z, k, (p0 * xa + p1 * xb + p2 * xc) * z, (p0 * ya + p1 * yb + p2 * yc) * z);
@@ -87,7 +88,7 @@ inline void coverLinearTriangle(const LinearVertex& A, const LinearVertex& B, co
 
 template <ElementType T>
 void coverLinear(const PreparedElement<T>& el, const std::vector<LinearVertex>& vertices, const Overlap& ov,
-                 std::int32_t k, int S, TileScratch& s) {
+                 std::int32_t k, int S, double domain_tolerance, TileScratch& s) {
     const SampleRanges ranges(SampleBox{ov.x0, ov.y0, ov.x1, ov.y1}, S, s.samples, s);
     const LinearVertex* v = vertices.data() + el.sub_begin;
     const int n = el.sub_k;
@@ -97,10 +98,10 @@ void coverLinear(const PreparedElement<T>& el, const std::vector<LinearVertex>& 
         for (int j = 0; j < n; ++j)
             for (int i = 0; i + j < n; ++i) {
                 const double x0 = i * h, x1 = (i + 1) * h, y0 = j * h, y1 = (j + 1) * h;
-                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j)], v[id(i, j + 1)], x0, y0, x1, y0, x0, y1, ranges, k, s);
+                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j)], v[id(i, j + 1)], x0, y0, x1, y0, x0, y1, ranges, k, domain_tolerance, s);
                 if (i + j + 1 < n)
                     coverLinearTriangle(v[id(i + 1, j)], v[id(i + 1, j + 1)], v[id(i, j + 1)], x1, y0, x1, y1, x0, y1,
-                                        ranges, k, s);
+                                        ranges, k, domain_tolerance, s);
             }
     } else {
         auto id = [n](int i, int j) { return j * (n + 1) + i; };
@@ -108,8 +109,8 @@ void coverLinear(const PreparedElement<T>& el, const std::vector<LinearVertex>& 
             for (int i = 0; i < n; ++i) {
                 const double x0 = -1.0 + 2.0 * i * h, x1 = -1.0 + 2.0 * (i + 1) * h;
                 const double y0 = -1.0 + 2.0 * j * h, y1 = -1.0 + 2.0 * (j + 1) * h;
-                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j)], v[id(i + 1, j + 1)], x0, y0, x1, y0, x1, y1, ranges, k, s);
-                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j + 1)], v[id(i, j + 1)], x0, y0, x1, y1, x0, y1, ranges, k, s);
+                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j)], v[id(i + 1, j + 1)], x0, y0, x1, y0, x1, y1, ranges, k, domain_tolerance, s);
+                coverLinearTriangle(v[id(i, j)], v[id(i + 1, j + 1)], v[id(i, j + 1)], x0, y0, x1, y1, x0, y1, ranges, k, domain_tolerance, s);
             }
     }
 }
@@ -117,14 +118,14 @@ void coverLinear(const PreparedElement<T>& el, const std::vector<LinearVertex>& 
 // Pathway::Cells: each sub-cell over the part of the overlap its box reaches.
 template <ElementType T>
 void coverCells(const PreparedElement<T>& el, const PreparedCells<T>& cells, const Overlap& ov, std::int32_t k,
-                int S, const NewtonSettings& settings, double domain_tolerance, bool simd, TileScratch& s) {
+                int S, const NewtonSettings& settings, const FillRule& rule, bool simd, TileScratch& s) {
     const SampleRanges ranges(SampleBox{ov.x0, ov.y0, ov.x1, ov.y1}, S, s.samples, s);
     for (std::int32_t c = 0; c < el.sub_count; ++c) {
         const PreparedCell<T>& cell = cells[static_cast<std::size_t>(el.sub_begin + c)];
         const Box2& b = cell.el.box;
         const SampleBox r = ranges.of(b.x0, b.y0, b.x1, b.y1);
         if (r.empty()) continue;
-        coverNewtonWith<T, T>(cell.el, cell.el.clip, r, k, settings, domain_tolerance, simd, s, &cell.map, cell.folded,
+        coverNewtonWith<T, T>(cell.el, cell.el.clip, r, k, settings, rule, simd, s, &cell.map, cell.folded,
                               cell.cull);
     }
 }

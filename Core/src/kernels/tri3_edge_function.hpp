@@ -1,10 +1,12 @@
 // tri3 coverage (Algorithm 2): raster-space edge functions (eq. 22), barycentrics (eq. 23) and
-// perspective-correct parent coordinates and depth.
+// perspective-correct parent coordinates and depth. Samples on an edge follow the fill rule
+// (kernels/fill_rule.hpp).
 #pragma once
 
 #include "../geometry.hpp"
 #include "tile_scratch.hpp"
 #include "half_plane_spans.hpp"
+#include "fill_rule.hpp"
 #include "../simd/tri3_cover.hpp"
 
 #include <algorithm>
@@ -12,8 +14,9 @@
 
 namespace dicraster::detail {
 
-// Barycentric lambda_i = E_jk(q) / E_jk(q_i) is affine in q; tolerance in lambda units keeps
-// shared edges watertight (the depth test then keeps the first element in scene order).
+// Tolerance (lambda units) of the inside tests the fill rule does not reach: the homogeneous
+// pathway's per-sample barycentrics (subdivided_cover.hpp), whose shared edges it keeps watertight
+// (the depth test then keeps the first element in scene order).
 constexpr double kBarycentricTolerance = 1e-12;
 
 // Eq. 22-23 set up once per triangle: lambda_i(q) = a_i qx + b_i qy + c_i = E_jl(q) / E_jl(q_i),
@@ -34,14 +37,22 @@ inline bool barycentricCoefficients(const double x[3], const double y[3], double
     return usable;
 }
 
+// The fill rule's bounds for the barycentrics of barycentricCoefficients: lambda_i's gradient
+// (a_i, b_i) is edge i's inward normal, and lambda_i is already in parent units (the cap).
+inline void barycentricBounds(const double a[3], const double b[3], double domain_tolerance, double lower[3]) {
+    for (int i = 0; i < 3; ++i) lower[i] = fillBound(a[i], b[i], domain_tolerance);
+}
+
 // The sample box an element on the tri3 pathway can write within overlap o on a regular grid:
 // o's box narrowed to the union of its rows' spans (empty when the triangle misses the tile's
 // samples, as in most tiles of a triangle much larger than a tile).
 template <ElementType T>
-inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const TileSamples& samples) {
-    double a[3], b[3], c[3];
+inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, double domain_tolerance,
+                         const TileSamples& samples) {
+    double a[3], b[3], c[3], lower[3];
     barycentricCoefficients(el.qx, el.qy, a, b, c);
-    const HalfPlaneSpans spans(a, b, c, 3, kBarycentricTolerance, samples, o.y0, o.y1);
+    barycentricBounds(a, b, domain_tolerance, lower);
+    const HalfPlaneSpans spans(a, b, c, 3, lower, samples, o.y0, o.y1);
     Overlap reach = o;
     reach.x0 = o.x1, reach.x1 = o.x0, reach.y0 = o.y1, reach.y1 = o.y0;
     for (int j = o.y0; j < o.y1; ++j) {
@@ -58,16 +69,18 @@ inline Overlap tri3Reach(const PreparedElement<T>& el, const Overlap& o, const T
 // Also used for a tri6 whose midside nodes are its edge midpoints (PreparedElement::reduced): its
 // geometry is exactly the tri3 of its corners, whose barycentrics are its parent coordinates.
 template <ElementType T>
-inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, bool simd, TileScratch& s) {
+inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32_t k, double domain_tolerance,
+                      bool simd, TileScratch& s) {
     static_assert(ElementTraits<T>::kTriangle);
     // A degenerate triangle's coefficients are not finite: it covers no sample.
-    double a[3], b[3], c[3];
+    double a[3], b[3], c[3], lo[3];
     barycentricCoefficients(el.qx, el.qy, a, b, c);
+    barycentricBounds(a, b, domain_tolerance, lo);
     const double iw0 = 1.0 / el.clip.W[0], iw1 = 1.0 / el.clip.W[1], iw2 = 1.0 / el.clip.W[2];
     if (simd && s.samples.regular) {  // every sample valid: whole rows go to the SIMD kernel
         const Tri3Row row{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}, {iw0, iw1, iw2},
-                          kBarycentricTolerance};
-        const HalfPlaneSpans spans(a, b, c, 3, kBarycentricTolerance, s.samples, o.y0, o.y1);
+                          {lo[0], lo[1], lo[2]}};
+        const HalfPlaneSpans spans(a, b, c, 3, lo, s.samples, o.y0, o.y1);
         for (int j = o.y0; j < o.y1; ++j) {
             int i0 = o.x0, i1 = o.x1;
             spans.narrow(j, i0, i1);
@@ -83,7 +96,7 @@ inline void coverTri3(const PreparedElement<T>& el, const Overlap& o, std::int32
         const double l0 = a[0] * qx + b[0] * qy + c[0];
         const double l1 = a[1] * qx + b[1] * qy + c[1];
         const double l2 = a[2] * qx + b[2] * qy + c[2];
-        if (l0 < -kBarycentricTolerance || l1 < -kBarycentricTolerance || l2 < -kBarycentricTolerance) return;
+        if (!(l0 >= lo[0]) || !(l1 >= lo[1]) || !(l2 >= lo[2])) return;  // as the SIMD row's Ge
         // Hyperbolic interpolation: 1/W is affine in raster space.
         const double p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
         const double inv = p0 + p1 + p2;

@@ -20,7 +20,9 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
     const V ha = hn::Set(d, e.h[0]), hb = hn::Set(d, e.h[1]), hc = hn::Set(d, e.h[2]);
     const V fa = hn::Set(d, e.f[0]), fb = hn::Set(d, e.f[1]), fc = hn::Set(d, e.f[2]);
     const V ga = hn::Set(d, e.g[0]), gb = hn::Set(d, e.g[1]), gc = hn::Set(d, e.g[2]);
-    const V bound = hn::Set(d, e.bound), zero = hn::Zero(d), one = hn::Set(d, 1.0);
+    const V lo0 = hn::Set(d, e.lower[0]), lo1 = hn::Set(d, e.lower[1]), lo2 = hn::Set(d, e.lower[2]),
+            lo3 = hn::Set(d, e.lower[3]);
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
@@ -29,8 +31,9 @@ void CoverParallelogramRow(const ParallelogramRow& e, const double* qx_p, const 
         const V h = ha * qx + hb * qy + hc;
         const V f = fa * qx + fb * qy + fc;
         const V g = ga * qx + gb * qy + gc;
-        const V limit = bound * h;
-        auto inside = hn::And(lanes, hn::And(hn::Gt(h, zero), hn::And(hn::Le(hn::Abs(f), limit), hn::Le(hn::Abs(g), limit))));
+        const auto in_xi = hn::And(hn::Ge(h + f, lo0), hn::Ge(h - f, lo1));
+        const auto in_eta = hn::And(hn::Ge(h + g, lo2), hn::Ge(h - g, lo3));
+        auto inside = hn::And(lanes, hn::And(hn::Gt(h, zero), hn::And(in_xi, in_eta)));
         if (hn::AllFalse(d, inside)) continue;
         const V z = one / h;
         keepNearest(d, inside, z, f * z, g * z, winner, i, depth_in, depth_out, xi_p, eta_p, winner_p);

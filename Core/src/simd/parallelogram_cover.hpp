@@ -12,7 +12,10 @@ namespace dicraster::detail {
 // raster position q: h = 1 / W, f = xi / W, g = eta / W (coefficients of qx, qy, 1 each).
 struct ParallelogramRow {
     double h[3], f[3], g[3];
-    double bound;  // 1 + the parent-domain tolerance: inside when |f| <= bound h and |g| <= bound h
+    // Inside when h > 0 and each edge's inside function h + f, h - f, h + g, h - g ((1 + xi) / W,
+    // (1 - xi) / W, ...: affine in q, zero on the edge) is at least its fill-rule bound
+    // (kernels/fill_rule.hpp): no divide for the test.
+    double lower[4];
 };
 
 // For samples [0, n) of a row: qx, qy their ideal raster positions; depth_in (tested against),

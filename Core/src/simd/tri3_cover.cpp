@@ -20,7 +20,8 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
     V a[3], b[3], c[3];
     for (int i = 0; i < 3; ++i) a[i] = hn::Set(d, e.a[i]), b[i] = hn::Set(d, e.b[i]), c[i] = hn::Set(d, e.c[i]);
     const V iw0 = hn::Set(d, e.inv_w[0]), iw1 = hn::Set(d, e.inv_w[1]), iw2 = hn::Set(d, e.inv_w[2]);
-    const V tol = hn::Set(d, -e.tolerance), one = hn::Set(d, 1.0);
+    const V lo0 = hn::Set(d, e.lower[0]), lo1 = hn::Set(d, e.lower[1]), lo2 = hn::Set(d, e.lower[2]);
+    const V one = hn::Set(d, 1.0);
     const V winner = hn::Set(d, static_cast<double>(k));
     for (std::size_t i = 0; i < n; i += L) {
         const auto lanes = hn::FirstN(d, n - i);
@@ -29,7 +30,7 @@ void CoverTri3Row(const Tri3Row& e, const double* qx_p, const double* qy_p, std:
         const V l0 = a[0] * qx + b[0] * qy + c[0];
         const V l1 = a[1] * qx + b[1] * qy + c[1];
         const V l2 = a[2] * qx + b[2] * qy + c[2];
-        auto inside = hn::And(lanes, hn::And(hn::Ge(l0, tol), hn::And(hn::Ge(l1, tol), hn::Ge(l2, tol))));
+        auto inside = hn::And(lanes, hn::And(hn::Ge(l0, lo0), hn::And(hn::Ge(l1, lo1), hn::Ge(l2, lo2))));
         if (hn::AllFalse(d, inside)) continue;
         const V p0 = l0 * iw0, p1 = l1 * iw1, p2 = l2 * iw2;
         const V z = one / (p0 + p1 + p2);

@@ -11,7 +11,7 @@ namespace dicraster::detail {
 struct Tri3Row {
     double a[3], b[3], c[3];  // barycentric lambda_i = a_i qx + b_i qy + c_i
     double inv_w[3];          // 1 / W_i for the hyperbolic interpolation
-    double tolerance;         // kBarycentricTolerance
+    double lower[3];          // inside when lambda_i >= lower_i (fillBound, kernels/fill_rule.hpp)
 };
 
 // For samples [0, n) of a row: qx, qy their ideal raster positions; depth_in (tested against),
