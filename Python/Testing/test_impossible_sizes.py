@@ -49,8 +49,8 @@ def numbers(message):
 
 
 def test_available_memory_is_this_machines():
-    """Core's figure is at most MemAvailable (read here independently) and at least a tenth of it
-    (a cgroup limit lowers it; none this small runs the tests)."""
+    """Core's figure is positive and at most MemAvailable (read here independently; a cgroup limit
+    can only lower it)."""
     with open("/proc/meminfo") as f:
         meminfo = dict(line.split(":", 1) for line in f)
     mem_available = int(meminfo["MemAvailable"].split()[0]) * 1024
