@@ -100,8 +100,13 @@ accuracy-report: build
 	  --json $(ACCURACY_OUT)/accuracy.json --out $(ACCURACY_OUT)
 
 # `make validate` (Testing/Validate/README.md): pyvale's 2-D DIC, an independently written DIC
-# engine, on our rendered rigid translations, uniform strains and the plate with a hole; the error
-# tables go to $(VALIDATE_OUT)/validation.md with PNGs of the error maps. Not part of `make test`:
+# engine, on our rendered rigid translations, uniform strains and the plate with a hole; then its
+# stereo DIC (calculate_3d, our rig read from dicraster.calibration's pyvale file) on the plate with
+# a hole and a rigidly moved flat plate seen by the demo rig, rendered by DICRaster (two speckle
+# seeds: the noise floor) and by riley-raster (from the same venv), 3-D displacements, shape and
+# strains against the FE truth side by side (VALIDATE_ARGS=--no-stereo skips them, --stereo-only
+# runs only them, about 2 minutes). The error tables go to $(VALIDATE_OUT)/validation.md (the
+# stereo ones also to stereo.md) with PNGs of the error maps. Not part of `make test`:
 # it installs pyvale from PyPI (about 760 MB with NumPy 2, PyPI's vtk, Qt, ...) into its own venv,
 # without the system site packages, since PyPI's vtk must not shadow ParaView's vtkmodules; the
 # venv is made once and reused while it holds PYVALE_VERSION. About 3 minutes on 2 idle cores
@@ -143,7 +148,10 @@ ASAN_DIR      ?= build-asan
 TSAN_DIR      ?= build-tsan
 FUZZ_DIR      ?= build-fuzz
 FUZZ_SECONDS  ?= 60
-FUZZ_HARNESSES = scene_render camera_inverse
+FUZZ_HARNESSES = scene_render camera_inverse filter_input file_readers
+# Longest input per harness (libFuzzer's -max_len): file_readers' inputs are whole mesh files.
+FUZZ_MAX_LEN   = 1024
+FUZZ_MAX_LEN_file_readers = 16384
 # The tests that run a Python interpreter (python3, pvpython, pvbatch, paraview): uninstrumented
 # executables, so the ASan runtime has to be preloaded into them.
 PY_TESTS       = pytest|python|pvpython|pvbatch|paraview
@@ -171,15 +179,19 @@ tsan: deps
 	TSAN_OPTIONS="halt_on_error=1 history_size=7 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
 	  $(TSAN_DIR)/bin/dicraster-core-tests
 
+# The VTK module is built too (with clang, instrumented) for the filter_input and file_readers
+# harnesses; only the harness executables and what they link are built, not the plugin or the
+# Python wrapping. FUZZ_HARNESSES="filter_input" runs one.
 fuzz: deps
 	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_C_COMPILER=clang \
-	  -DCMAKE_CXX_COMPILER=clang++ -DDICRASTER_WITH_VTK=OFF -DDICRASTER_BUILD_TESTING=OFF -DDICRASTER_FUZZ=ON
-	cmake --build $(FUZZ_DIR) -j $(JOBS)
+	  -DCMAKE_CXX_COMPILER=clang++ -DDICRASTER_WITH_VTK=ON -DDICRASTER_BUILD_TESTING=OFF -DDICRASTER_FUZZ=ON
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix dicraster-fuzz-,$(FUZZ_HARNESSES))
 	# Open findings are skipped (DICRASTER_FUZZ_SKIP_OPEN) so that a run reports new ones.
 	status=0; for h in $(FUZZ_HARNESSES); do \
+	  maxlen=$(FUZZ_MAX_LEN); if [ $$h = file_readers ]; then maxlen=$(FUZZ_MAX_LEN_file_readers); fi; \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$h $(FUZZ_DIR)/artifacts/$$h; \
 	  DICRASTER_FUZZ_SKIP_OPEN=1 $(FUZZ_DIR)/bin/dicraster-fuzz-$$h -max_total_time=$(FUZZ_SECONDS) \
-	    -timeout=10 -rss_limit_mb=2048 -max_len=1024 -print_final_stats=1 \
+	    -timeout=10 -rss_limit_mb=2048 -max_len=$$maxlen -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/$$h/ $(FUZZ_DIR)/corpus/$$h Testing/Fuzz/corpus/$$h \
 	    $$(test -d Testing/Fuzz/regressions/$$h && echo Testing/Fuzz/regressions/$$h) || status=1; \
 	done; exit $$status
