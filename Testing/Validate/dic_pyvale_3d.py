@@ -10,7 +10,8 @@ subset centres in camera 0's reference image), V_converged (T x n: temporal and 
 converged; frame 0 is the reference pair's reconstruction), V_x, V_y, V_z (T x n, the point in
 camera 0's frame, mm), V_u, V_v, V_w (T x n, its displacement there), V_win_x, V_win_y (m, strain
 window centres), V_exx, V_eyy, V_exy (T x m, Green strain in pyvale's surface basis),
-V_eps_valid (T x m), V_seconds; riley_diff (JSON: riley - ours per camera at seed 1, grey
+V_eps_valid (T x m), V_seconds (ours_repeat: pyvale rerun on ours' images, its
+repeatability); riley_render_seconds; riley_diff (JSON: riley - ours per camera at seed 1, grey
 levels in the ROI, and of the reference intensities before quantisation, full scale 1);
 pyvale_version, riley_version.
 
@@ -115,7 +116,7 @@ def run_stereo(images, case, calib, workdir):
     # would write the deformed frame's strain under the reference frame's name.
     strain.calculate_3d(data=sorted(str(f) for f in files), input_delimiter=",",
                         output_basepath=str(sdir), output_prefix="strain_", output_delimiter=",",
-                        num_threads=2, print_level=0, **strain_settings)
+                        num_threads=1, print_level=0, **strain_settings)
     sfiles = frame_order(list(sdir.glob("strain_*.csv")))
     if len(sfiles) != T:
         raise RuntimeError(f"pyvale wrote {len(sfiles)} strain files for {T} frames")
@@ -144,12 +145,17 @@ def main(case_path):
     for c in range(2):
         d = images["riley"][c, 0].astype(float) - images["ours"][c, 0].astype(float)
         f = riley_float[c] - case["float_ref_ours"][c]
-        diff[f"cam{c}"] = dict(max=float(np.abs(d[roi]).max()),
+        diff[f"cam{c}"] = dict(max=float(np.abs(d[roi]).max()), max_image=float(np.abs(d).max()),
+                               changed_image=int(np.count_nonzero(d)),
                                rms=float(np.sqrt(np.mean(d[roi] ** 2))),
                                float_max=float(np.abs(f[roi]).max()),
                                float_rms=float(np.sqrt(np.mean(f[roi] ** 2))))
     out = dict(pyvale_version=pyvale.__version__, riley_version=version("riley-raster"),
-               riley_diff=json.dumps(diff), riley_seconds=t_riley)
+               riley_diff=json.dumps(diff), riley_render_seconds=t_riley)
+    # "ours_repeat": pyvale once more on DICRaster's seed-1 images, the engine's run-to-run
+    # repeatability (its reliability-guided order is threaded), which bounds how closely two
+    # renderers' figures can agree.
+    images["ours_repeat"] = images["ours"]
     for variant, ims in images.items():
         with tempfile.TemporaryDirectory(prefix="dicraster-pyvale3d-") as work:
             r = run_stereo(ims, case, calib, work)

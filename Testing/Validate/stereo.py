@@ -41,16 +41,20 @@ STANDOFF_MM, STEREO_DEG = 500.0, 20.0
 SEEDS = (20240531, 7919)
 SPECKLE_PX, TEXELS_PER_PX = 4.5, 2.0
 SUBSAMPLING, INTERPOLATION = 2, "CATMULL_ROM"
+# One pyvale thread: with two its reliability-guided order varies from run to run, which moves
+# the statistics by up to ~1e-3 um (measured with an "ours_repeat" rerun) and would decide the
+# comparison of two renderers whose images agree to the grey level.
 BITS = 16
 DIC = dict(subset_size=21, subset_step=12, shape_function="AFFINE", correlation_criteria="ZNSSD",
-           interpolation_routine="BSPLINE", max_displacement=16, num_threads=2)
+           interpolation_routine="BSPLINE", max_displacement=16, num_threads=1)
 STRAIN = dict(window_size=5, window_element=9, strain_formulation="GREEN")
 RIGID_W_MM = 0.5
 RIGID_ROT_DEG = 2.0
 RILEY_TYPE = {9: "quad4", 23: "quad8", 28: "quad9", 5: "tri3opt", 22: "tri6"}
 VARIANTS = ("ours", "riley", "ours_seed2")
 VARIANT_LABEL = {"ours": "DICRaster", "riley": "riley-raster",
-                 "ours_seed2": "DICRaster, speckle seed 2"}
+                 "ours_seed2": "DICRaster, speckle seed 2",
+                 "ours_repeat": "DICRaster, pyvale rerun"}
 
 
 def rig():
@@ -311,10 +315,11 @@ def noise_floor(a, b):
     return out
 
 
-def target(rows):
+def target(rows, repeat=()):
     """Per frame: ours against riley (|bias| and std no larger in any displacement component)
-    and against the noise floor (the difference to riley within the seed-to-seed change)."""
-    by = {(r["case"], r["variant"]): r for r in rows}
+    and against the noise floor (the difference to riley within the seed-to-seed change); with
+    `repeat` (pyvale rerun on our images), pyvale's own run-to-run change beside them."""
+    by = {(r["case"], r["variant"]): r for r in list(rows) + list(repeat)}
     verdicts = []
     for case in dict.fromkeys(r["case"] for r in rows):
         o, ri, s2 = by[(case, "ours")], by[(case, "riley")], by[(case, "ours_seed2")]
@@ -324,9 +329,12 @@ def target(rows):
             le_std = o[key]["std"] <= ri[key]["std"]
             in_bias = abs(o[key]["bias"] - ri[key]["bias"]) <= nf[key]["bias"]
             in_std = abs(o[key]["std"] - ri[key]["std"]) <= nf[key]["std"]
+            rep = by.get((case, "ours_repeat"))
+            rerun = None if rep is None else dict(bias=abs(o[key]["bias"] - rep[key]["bias"]),
+                                                  std=abs(o[key]["std"] - rep[key]["std"]))
             verdicts.append(dict(case=case, comp=key, le_bias=le_bias, le_std=le_std,
                                  in_bias=in_bias, in_std=in_std, nf=nf[key],
-                                 ours=o[key], riley=ri[key]))
+                                 ours=o[key], riley=ri[key], rerun=rerun))
     return verdicts
 
 
@@ -386,17 +394,20 @@ def tables(rows, verdicts, image_diff):
             "the same statistic when DICRaster renders the same scene with another speckle seed "
             "(|seed 1 - seed 2|). \"<= riley\": DICRaster's |bias| and std no larger than "
             "riley-raster's, literally; \"within floor\": |DICRaster - riley| no larger than "
-            "the noise floor, for both.", "",
-            "| Case | Comp | Bias ours / riley | Std ours / riley | Noise floor bias / std "
-            "| Δ ours - riley bias / std | <= riley | within floor |",
-            "|---|---|---|---|---|---|---|---|"]
+            "the noise floor, for both. pyvale rerun: the change of the statistic when pyvale "
+            "measures DICRaster's same images once more (its threaded reliability-guided order).",
+            "", "| Case | Comp | Bias ours / riley | Std ours / riley | Noise floor bias / std "
+            "| Δ ours - riley bias / std | pyvale rerun Δ bias / std | <= riley | within floor |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for v in verdicts:
         o, ri, nf = v["ours"], v["riley"], v["nf"]
         out.append(f"| {v['case']} | {v['comp'][1]} | {um(o['bias'])} / {um(ri['bias'])} | "
                    f"{1e3 * o['std']:.3f} / {1e3 * ri['std']:.3f} | {1e3 * nf['bias']:.3f} / "
                    f"{1e3 * nf['std']:.3f} | {1e3 * (abs(o['bias']) - abs(ri['bias'])):+.4f} / "
                    f"{1e3 * (o['std'] - ri['std']):+.4f} | "
-                   f"{'yes' if v['le_bias'] and v['le_std'] else 'NO'} | "
+                   + (f"{1e3 * v['rerun']['bias']:.4f} / {1e3 * v['rerun']['std']:.4f} | "
+                      if v["rerun"] else "- | ")
+                   + f"{'yes' if v['le_bias'] and v['le_std'] else 'NO'} | "
                    f"{'yes' if v['in_bias'] and v['in_std'] else 'NO'} |")
     met_riley = all(v["le_bias"] and v["le_std"] for v in verdicts)
     met_floor = all(v["in_bias"] and v["in_std"] for v in verdicts)
@@ -406,14 +417,18 @@ def tables(rows, verdicts, image_diff):
     floor_min = min(min(v["nf"]["bias"], v["nf"]["std"]) for v in verdicts)
     out += ["", f"Target met: no larger than riley-raster in every component: "
             f"{'yes' if met_riley else 'NO'} (DICRaster's is the smaller or equal in {n_le} of "
-            f"{2 * len(verdicts)} statistics; where larger, by at most {1e3 * worst:.4f} um, "
-            f"against a smallest noise floor of {1e3 * floor_min:.4f} um); within the noise "
+            f"{2 * len(verdicts)} statistics; "
+            + (f"where larger, by at most {1e3 * worst:.4f} um" if worst > 0 else "never larger")
+            + f", against a smallest noise floor of {1e3 * floor_min:.4f} um); within the noise "
             f"floor: {'yes' if met_floor else 'NO'}.", ""]
     if image_diff:
-        out += ["Image difference riley-raster - DICRaster, reference frame, same seed, inside "
-                "the ROI: " + "; ".join(
-                    f"{k}: max {v['float_max']:.1e} of full scale (RMS {v['float_rms']:.1e}), "
-                    f"16-bit levels max {v['max']:.0f}" for k, v in image_diff.items()), ""]
+        out += ["Image difference riley-raster - DICRaster, reference frame, same seed: inside "
+                "the ROI, intensities (full scale 1) and 16-bit levels; in the whole image, "
+                "16-bit levels (the outline, where the two decide coverage differently): "
+                + "; ".join(f"{k}: max {v['float_max']:.1e} (RMS {v['float_rms']:.1e}), levels "
+                            f"max {v['max']:.0f}; whole image max {v.get('max_image', 0):.0f} "
+                            f"levels at {v.get('changed_image', 0)} pixels"
+                            for k, v in image_diff.items()), ""]
     return "\n".join(out), met_riley, met_floor
 
 

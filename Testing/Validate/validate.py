@@ -294,17 +294,19 @@ def stereo_cases(args, out, work):
     for si, (scene, path, cams, _) in enumerate(prepared):
         with np.load(stereo.result_path(path)) as d:
             res = {k: d[k] for k in d.files}
-        for vi, variant in enumerate(stereo.VARIANTS):
+        for vi, variant in enumerate(stereo.VARIANTS + ("ours_repeat",)):
             for fi, r in enumerate(stereo.evaluate(scene, cams, res, variant)):
                 r["order"] = (si, fi, vi)
                 rows.append(r)
             seconds[f"{scene.name} {variant}"] = float(res[f"{variant}_seconds"])
         for cam, dd in json.loads(str(res["riley_diff"])).items():
             diffs[f"{scene.name} {cam}"] = dd
-        seconds[f"{scene.name} riley render"] = float(res["riley_seconds"])
+        seconds[f"{scene.name} riley render"] = float(res["riley_render_seconds"])
         versions = (str(res["pyvale_version"]), str(res["riley_version"]))
     rows.sort(key=lambda r: r["order"])
-    verdicts = stereo.target(rows)
+    repeat = [r for r in rows if r["variant"] == "ours_repeat"]
+    rows = [r for r in rows if r["variant"] != "ours_repeat"]
+    verdicts = stereo.target(rows, repeat)
     text, met_riley, met_floor = stereo.tables(rows, verdicts, diffs)
     text = text.replace("## Stereo DIC: pyvale calculate_3d",
                         f"## Stereo DIC: pyvale {versions[0]} calculate_3d", 1)
