@@ -156,11 +156,13 @@ FUZZ_MAX_LEN_file_readers = 16384
 # executables, so the ASan runtime has to be preloaded into them.
 PY_TESTS       = pytest|python|pvpython|pvbatch|paraview
 SAN_UBSAN      = UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# Leaks inside VTK's own readers (Testing/Fuzz/README.md, "VTK findings"), not ours.
+SAN_LSAN       = LSAN_OPTIONS=suppressions=$(CURDIR)/Testing/Fuzz/lsan.supp
 
 sanitize: deps
 	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DDICRASTER_SANITIZE=address,undefined
 	cmake --build $(ASAN_DIR) -j $(JOBS)
-	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1 \
+	$(SAN_UBSAN) $(SAN_LSAN) ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1 \
 	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j$(JOBS) -E '$(PY_TESTS)'
 	# Python, VTK and ParaView keep their module-level allocations until exit by design, hence no
 	# leak check here; everything else (heap, stack, use-after-free, UB) is checked in our code.
@@ -190,7 +192,7 @@ fuzz: deps
 	status=0; for h in $(FUZZ_HARNESSES); do \
 	  maxlen=$(FUZZ_MAX_LEN); if [ $$h = file_readers ]; then maxlen=$(FUZZ_MAX_LEN_file_readers); fi; \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$h $(FUZZ_DIR)/artifacts/$$h; \
-	  DICRASTER_FUZZ_SKIP_OPEN=1 $(FUZZ_DIR)/bin/dicraster-fuzz-$$h -max_total_time=$(FUZZ_SECONDS) \
+	  DICRASTER_FUZZ_SKIP_OPEN=1 $(SAN_LSAN) $(FUZZ_DIR)/bin/dicraster-fuzz-$$h -max_total_time=$(FUZZ_SECONDS) \
 	    -timeout=10 -rss_limit_mb=2048 -max_len=$$maxlen -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/$$h/ $(FUZZ_DIR)/corpus/$$h Testing/Fuzz/corpus/$$h \
 	    $$(test -d Testing/Fuzz/regressions/$$h && echo Testing/Fuzz/regressions/$$h) || status=1; \

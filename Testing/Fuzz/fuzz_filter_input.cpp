@@ -4,7 +4,7 @@
 // four leaves (grids, polydata, a vtkImageData, a vtkTable that is no mesh, empty blocks, one
 // level of nesting), each with
 //   - points: a jittered plate in front of the camera or random ones, float or double, sometimes
-//     reshaped to 2 or 4 components, sometimes with NaN/Inf/huge coordinates;
+//     reshaped to 2 components, sometimes with NaN/Inf/huge coordinates;
 //   - cells of any VTK type (supported surface and volume cells, unsupported ones, unknown type
 //     bytes) with the usual or a wrong size, 32- or 64-bit cell arrays, ids that are mostly valid
 //     and sometimes negative, one past the end, 2^31, 2^40, INT64_MAX or INT64_MIN, and offsets
@@ -171,17 +171,24 @@ vtkSmartPointer<vtkCellArray> makeCellArray(FuzzInput& in, const RawCells& c) {
     return cells;
 }
 
-// 32-bit storage changes the values; the reference check is redone on what VTK holds.
+// 32-bit storage changes the values; the reference check is redone on what VTK holds (read in
+// its own integer type: through doubles, INT64_MAX would not convert back).
 bool storedMalformed(vtkCellArray* cells, vtkIdType points, const std::vector<int>* types) {
-    vtkIdType m = cells->GetNumberOfOffsets();
-    if (m < 1 || cells->GetOffsetsArray()->GetComponent(0, 0) != 0) return true;
-    const vtkIdType ids = cells->GetConnectivityArray()->GetNumberOfValues();
+    const auto value = [cells](bool offsets, vtkIdType i) -> vtkIdType {
+        if (cells->IsStorage64Bit())
+            return offsets ? cells->GetOffsetsArray64()->GetValue(i)
+                           : cells->GetConnectivityArray64()->GetValue(i);
+        return offsets ? cells->GetOffsetsArray32()->GetValue(i)
+                       : cells->GetConnectivityArray32()->GetValue(i);
+    };
+    const vtkIdType m = cells->GetNumberOfOffsets();
+    if (m < 1 || value(true, 0) != 0) return true;
+    const vtkIdType ids = cells->GetNumberOfConnectivityIds();
     for (vtkIdType k = 0; k + 1 < m; ++k) {
-        const auto b = static_cast<vtkIdType>(cells->GetOffsetsArray()->GetComponent(k, 0));
-        const auto e = static_cast<vtkIdType>(cells->GetOffsetsArray()->GetComponent(k + 1, 0));
+        const vtkIdType b = value(true, k), e = value(true, k + 1);
         if (e < b || e > ids) return true;
         for (vtkIdType i = b; i < e; ++i) {
-            const auto id = static_cast<vtkIdType>(cells->GetConnectivityArray()->GetComponent(i, 0));
+            const vtkIdType id = value(false, i);
             if (id < 0 || id >= points) return true;
         }
         if (types && k < static_cast<vtkIdType>(types->size())) {
@@ -230,7 +237,11 @@ vtkSmartPointer<vtkPoints> decodePoints(FuzzInput& in, vtkIdType& count, int& co
         points->InsertNextPoint(x);
     }
     if (in.chance(3)) {  // reshaped after the fact (vtkPoints::SetData would refuse it)
-        points->GetData()->SetNumberOfComponents(in.flag() ? 2 : 4);
+        // Not to 4 or more components: VTK's own vtkPoints::ComputeBounds (any GetBounds, before
+        // the filter sees the input) then writes past its 6 bounds into the vtkPoints object
+        // (README.md, VTK finding V2).
+        (void)in.flag();
+        points->GetData()->SetNumberOfComponents(2);
         count = points->GetNumberOfPoints();
         reshaped = true;
     }
@@ -370,6 +381,32 @@ bool mustRefuse(const Leaf& leaf, vtkDICRasterFilter* filter) {
             wrongLength(filter->GetNodalArrayName(), 1, 8));
 }
 
+// DICRASTER_FUZZ_DUMP=1: the decoded input, to turn a finding into a precise report.
+void dump(const std::vector<Leaf>& leaves, vtkDICRasterFilter* filter, bool mustFail, bool timed,
+          double time, const std::vector<double>& times) {
+    if (!dicraster::fuzz::dumping()) return;
+    for (const Leaf& leaf : leaves) {
+        std::fprintf(stderr, "leaf %s malformed %d reshaped %d", leaf.data->GetClassName(),
+                     leaf.malformed, leaf.reshaped);
+        if (auto* ds = vtkDataSet::SafeDownCast(leaf.data)) {
+            std::fprintf(stderr, " points %lld cells %lld arrays", (long long)ds->GetNumberOfPoints(),
+                         (long long)ds->GetNumberOfCells());
+            for (int a = 0; a < ds->GetPointData()->GetNumberOfArrays(); ++a) {
+                vtkDataArray* array = ds->GetPointData()->GetArray(a);
+                if (array)
+                    std::fprintf(stderr, " %s(%s %d x %lld)", array->GetName(), array->GetClassName(),
+                                 array->GetNumberOfComponents(), (long long)array->GetNumberOfTuples());
+            }
+        }
+        std::fprintf(stderr, "\n");
+    }
+    std::fprintf(stderr, "shading %d displacement '%s' nodal '%s' mustFail %d timed %d time %.17g steps",
+                 filter->GetShading(), filter->GetDisplacementArrayName() ? filter->GetDisplacementArrayName() : "",
+                 filter->GetNodalArrayName() ? filter->GetNodalArrayName() : "", mustFail, timed, time);
+    for (double t : times) std::fprintf(stderr, " %.17g", t);
+    std::fprintf(stderr, "\n");
+}
+
 void run(FuzzInput& in) {
     dicraster::fuzz::quietVTK();
     std::vector<std::string> names;
@@ -416,6 +453,7 @@ void run(FuzzInput& in) {
 
     bool mustFail = false;
     for (const Leaf& leaf : leaves) mustFail = mustFail || mustRefuse(leaf, filter);
+    dump(leaves, filter, mustFail, timed, time, source->Times);
     dicraster::fuzz::runFilter(filter, source, mustFail, time, timed);
 
     // A second update after an in-place change: points moved, or the first grid's first id
@@ -425,10 +463,13 @@ void run(FuzzInput& in) {
             auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf.data);
             if (!grid || !grid->GetCells() || grid->GetCells()->GetNumberOfConnectivityIds() == 0)
                 continue;
-            vtkDataArray* ids = grid->GetCells()->GetConnectivityArray();
+            vtkCellArray* cells = grid->GetCells();
             const vtkIdType points = grid->GetNumberOfPoints();
             const vtkIdType id = in.flag() ? badId(in, points) : in.intIn(0, std::max<int>(0, points - 1));
-            ids->SetComponent(0, 0, static_cast<double>(id));
+            if (cells->IsStorage64Bit())
+                cells->GetConnectivityArray64()->SetValue(0, id);
+            else
+                cells->GetConnectivityArray32()->SetValue(0, static_cast<std::int32_t>(id));
             std::vector<int> types;
             for (vtkIdType k = 0; k < grid->GetCellTypesArray()->GetNumberOfValues(); ++k)
                 types.push_back(grid->GetCellTypesArray()->GetValue(k));
