@@ -105,7 +105,7 @@ accuracy-report: build
 # a hole and a rigidly moved flat plate seen by the demo rig, rendered by DICRaster (two speckle
 # seeds: the noise floor) and by riley-raster (from the same venv), 3-D displacements, shape and
 # strains against the FE truth side by side (VALIDATE_ARGS=--no-stereo skips them, --stereo-only
-# runs only them, about 2 minutes). The error tables go to $(VALIDATE_OUT)/validation.md (the
+# runs only them, about 3 minutes). The error tables go to $(VALIDATE_OUT)/validation.md (the
 # stereo ones also to stereo.md) with PNGs of the error maps. Not part of `make test`:
 # it installs pyvale from PyPI (about 760 MB with NumPy 2, PyPI's vtk, Qt, ...) into its own venv,
 # without the system site packages, since PyPI's vtk must not shadow ParaView's vtkmodules; the

@@ -58,7 +58,7 @@ def main(path, out):
                 ax.tick_params(labelsize=6)
                 fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02).ax.tick_params(labelsize=6)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "stereo_error_maps.png"), dpi=80)
+    fig.savefig(os.path.join(out, "stereo_error_maps.png"), dpi=56)
     return 0
 
 
