@@ -78,19 +78,26 @@ add_custom_target(dicraster-python ALL DEPENDS ${dicraster_python_outputs})
 if (DICRASTER_BUILD_TESTING)
   set(with_env ${PROJECT_SOURCE_DIR}/cmake/with-env.sh ${PROJECT_BINARY_DIR}/env.sh)
   set(python_testing "${CMAKE_CURRENT_SOURCE_DIR}/Testing")
-  # pytest on the whole of Python/Testing. -rfEs lists failures, errors and skips (with reasons)
-  # above the summary line; no cache provider: the source tree is shared by the two runs (and by
-  # concurrent developers), so nothing is written into it.
+  # One ctest entry per pytest file and interpreter (dicraster-pytest-<python3|pvbatch>-<file>), so
+  # that `ctest -j` runs them side by side and a failure names its file. -rfEs lists failures,
+  # errors and skips (with reasons) above the summary line; no cache provider: the source tree is
+  # shared by the runs (and by concurrent developers), so nothing is written into it.
   # Python/Testing/MPI runs as tests of its own (below): each starts interpreters under mpirun.
-  set(pytest_args -q -rfEs -p no:cacheprovider --rootdir=${python_testing}
-      --ignore=${python_testing}/MPI ${python_testing})
-  add_test(NAME dicraster-pytest-python3
-    COMMAND ${with_env} ${DICRASTER_PYTHON} -m pytest ${pytest_args})
-  # pvbatch runs a script or -c code, not `-m`; the pytest exit status becomes pvbatch's.
-  list(JOIN pytest_args "', '" pytest_list)
-  add_test(NAME dicraster-pytest-pvbatch
-    COMMAND ${with_env} ${DICRASTER_PVBATCH} --force-offscreen-rendering
-            -c "import sys, pytest; sys.exit(pytest.main(['${pytest_list}']))")
+  file(GLOB pytest_files CONFIGURE_DEPENDS "${python_testing}/test_*.py")
+  set(pytest_tests "")
+  foreach (pytest_file IN LISTS pytest_files)
+    get_filename_component(pytest_stem "${pytest_file}" NAME_WE)
+    string(REGEX REPLACE "^test_" "" pytest_name "${pytest_stem}")
+    set(pytest_args -q -rfEs -p no:cacheprovider --rootdir=${python_testing} ${pytest_file})
+    add_test(NAME dicraster-pytest-python3-${pytest_name}
+      COMMAND ${with_env} ${DICRASTER_PYTHON} -m pytest ${pytest_args})
+    # pvbatch runs a script or -c code, not `-m`; the pytest exit status becomes pvbatch's.
+    list(JOIN pytest_args "', '" pytest_list)
+    add_test(NAME dicraster-pytest-pvbatch-${pytest_name}
+      COMMAND ${with_env} ${DICRASTER_PVBATCH} --force-offscreen-rendering
+              -c "import sys, pytest; sys.exit(pytest.main(['${pytest_list}']))")
+    list(APPEND pytest_tests dicraster-pytest-python3-${pytest_name} dicraster-pytest-pvbatch-${pytest_name})
+  endforeach ()
 
   # (a) Debian's /usr/bin/python3 imports the package and projects a point with a known camera,
   # as a plain script (no pytest); the same from ParaView's interpreters.
@@ -135,9 +142,7 @@ if (DICRASTER_BUILD_TESTING)
                        dicraster-mpi-gather
     PROPERTIES TIMEOUT 180 LABELS "vtk;python;mpi"
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;PYTHONDONTWRITEBYTECODE=1")
-  set_tests_properties(dicraster-pytest-python3 dicraster-pytest-pvbatch
-    PROPERTIES TIMEOUT 900 LABELS "vtk;python;pytest"
-               # Each run renders for a while on 2 cores: not both at once.
-               RESOURCE_LOCK dicraster-pytest
+  set_tests_properties(${pytest_tests}
+    PROPERTIES TIMEOUT 600 LABELS "vtk;python;pytest"
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;PYTHONDONTWRITEBYTECODE=1")
 endif ()
