@@ -1,5 +1,5 @@
-"""Bad input at the command line (issue 7), one class per test: each must fail with exit status
-1, one line naming the problem, and no output file. (test_cli.py covers a missing mesh, a
+"""Bad input at the command line (issues 7 and 15), one class per test: each must fail with exit
+status 1, one line naming the problem, and no output file. (test_cli.py covers a missing mesh, a
 garbage or header-only Exodus file, a malformed VTU, a camera file without its keys, a missing
 array and a frame past the end.)"""
 import os
@@ -121,3 +121,54 @@ def test_memory_budget_exceeded(files, tmp_path):
                             "--image-size", "4000x3000", "--memory-budget", "64M"],
                  "over the memory budget of 64 MiB (67108864 bytes)", "needs about")
     assert "bytes" in line.split("over")[0]  # the estimate, exactly
+
+
+def malformed_vtu(path, offsets, connectivity, types, points=8):
+    """A .vtu holding exactly these cells (VTK's writer and reader check neither ids nor
+    offsets): the file a converter bug or a crafted mesh gives the CLI."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtkIdTypeArray
+    from vtkmodules.vtkCommonCore import vtkPoints, vtkUnsignedCharArray
+    import vtkmodules.vtkCommonDataModel as dm
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    g = dm.vtkUnstructuredGrid()
+    p = vtkPoints()
+    p.SetDataTypeToDouble()
+    for k in range(points):
+        p.InsertNextPoint(0.01 * (k % 4), 0.01 * (k // 4), 0.0)
+    g.SetPoints(p)
+    cells = dm.vtkCellArray()
+    cells.SetData(numpy_to_vtkIdTypeArray(np.array(offsets, dtype=np.int64), deep=1),
+                  numpy_to_vtkIdTypeArray(np.array(connectivity, dtype=np.int64), deep=1))
+    t = vtkUnsignedCharArray()
+    for v in types:
+        t.InsertNextValue(v)
+    g.SetCells(t, cells)
+    w = vtkXMLUnstructuredGridWriter()
+    w.SetFileName(str(path))
+    w.SetInputData(g)
+    w.SetDataModeToAscii()
+    assert w.Write() == 1
+    return path
+
+
+QUAD8 = 23  # VTK_QUADRATIC_QUAD
+
+
+@pytest.mark.parametrize("bad", [100000, -1, 8])
+def test_vtu_cell_names_a_node_the_mesh_lacks(tmp_path, bad):
+    # Issue 15's case: the second quad8 names node 100000 of an 8-node mesh. The conversion
+    # indexed its arrays with it (a different garbage number in the message on every run).
+    conn = [0, 1, 2, 3, 4, 5, 6, 7] + [0, 1, 2, 3, 4, 5, 6, bad]
+    mesh = malformed_vtu(tmp_path / "bad.vtu", [0, 8, 16], conn, [QUAD8, QUAD8])
+    expected = f"cell 1 of the input uses point id {bad}, but the input has 8 points"
+    line = fails(tmp_path, ["--input", mesh, *STEREO, "--standoff", "0.5", "-q"], expected)
+    assert line.endswith(expected), line  # the id itself, not what lies beyond an array
+
+
+def test_vtu_with_offsets_past_its_connectivity(tmp_path):
+    # vtkXMLUnstructuredGridReader checks this one itself; the CLI reports its message.
+    mesh = malformed_vtu(tmp_path / "offsets.vtu", [0, 8, 40], list(range(8)) * 2, [QUAD8] * 2)
+    fails(tmp_path, ["--input", mesh, *STEREO, "--standoff", "0.5", "-q"], "offsets.vtu",
+          "connectivity", "not long enough")
