@@ -603,10 +603,10 @@
       <Hints>
         <ShowInMenu category="DIC"/>
         <!-- images as images (the default for a multiblock of them would be Outline); the rig's
-             lines as lines -->
+             lines as lines. Apply shows every port in the active render view, the rig too (a
+             <View type="RenderView" port="1"/> hint adds nothing to that, and makes the pipeline
+             browser warn that it has no icon for "RenderView"). -->
         <RepresentationType view="RenderView" type="Surface"/>
-        <!-- the rig goes to the 3-D view when the filter is applied -->
-        <View type="RenderView" port="1"/>
       </Hints>
     </SourceProxy>
   </ProxyGroup>

@@ -4,10 +4,12 @@
     DICRASTER_GUI_PLUGIN=... DICRASTER_GUI_DATA=Examples/ParaView/data DICRASTER_GUI_OUT=build \
         xvfb-run -a -s "-screen 0 1280x1024x24" /usr/bin/python3 Plugin/Testing/capture_gui_window.py
 
-Starts the client with gui_screenshot.py left running (DICRASTER_GUI_STAY), waits for the script's
+Starts the client with gui_screenshot.py (or the script DICRASTER_GUI_SCRIPT names, e.g.
+gui_rig_layout.py for the ready layout) left running (DICRASTER_GUI_STAY), waits for the script's
 verdict, lets the client repaint (a --script runs before the window is painted, so the script
 cannot photograph its own window), grabs the X screen through Xlib (ctypes; no ImageMagick or xwd
-needed) into $DICRASTER_GUI_OUT/gui_window.png, and stops the client it started. Exit status: the
+needed) into $DICRASTER_GUI_OUT/gui_window.png (or DICRASTER_GUI_WINDOW), cropped to the client's
+window (the screen around it is black), and stops the client it started. Exit status: the
 script's verdict.
 """
 import ctypes
@@ -51,6 +53,10 @@ def grab(path):
     buf = np.ctypeslib.as_array(img.data, shape=(h * img.bytes_per_line,))
     bgra = buf.reshape(h, img.bytes_per_line // 4, 4)[:, :w]
     rgb = np.ascontiguousarray(bgra[::-1, :, [2, 1, 0]])
+    lit = np.nonzero(rgb.max(axis=2).max(axis=1))[0], np.nonzero(rgb.max(axis=2).max(axis=0))[0]
+    if lit[0].size and lit[1].size:  # crop to the window
+        rgb = np.ascontiguousarray(rgb[lit[0][0]:lit[0][-1] + 1, lit[1][0]:lit[1][-1] + 1])
+        h, w = rgb.shape[:2]
     image = vtkImageData(); image.SetDimensions(w, h, 1)
     image.GetPointData().SetScalars(numpy_to_vtk(rgb.reshape(-1, 3), deep=True))
     wr = vtkPNGWriter(); wr.SetFileName(path); wr.SetInputData(image); wr.Write()
@@ -61,12 +67,14 @@ def main():
     if os.path.exists(result):
         os.remove(result)
     env = dict(os.environ, DICRASTER_GUI_STAY="1")
-    script = "--script=" + os.path.join(HERE, "gui_screenshot.py")
+    script = "--script=" + os.path.join(
+        HERE, os.environ.get("DICRASTER_GUI_SCRIPT", "gui_screenshot.py"))
+    window = os.path.join(out, os.environ.get("DICRASTER_GUI_WINDOW", "gui_window.png"))
     client = subprocess.Popen(["paraview", "--dr", script],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     verdict = None
     try:
-        for _ in range(120):
+        for _ in range(int(os.environ.get("DICRASTER_GUI_WAIT", "120"))):
             if os.path.exists(result):
                 lines = open(result).read().split()
                 if "PASS" in lines or "FAIL" in lines:
@@ -74,11 +82,11 @@ def main():
                     break
             time.sleep(1)
         time.sleep(5)  # let the client repaint after the script
-        grab(os.path.join(out, "gui_window.png"))
+        grab(window)
     finally:
         client.terminate()
         client.wait(timeout=30)
-    print(verdict, os.path.join(out, "gui_window.png"))
+    print(verdict, window)
     return 0 if verdict == "PASS" else 1
 
 

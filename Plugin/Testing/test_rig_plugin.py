@@ -2,8 +2,7 @@
 
 Usage: pvpython --force-offscreen-rendering test_rig_plugin.py <path to DICRaster.so>
 
-Checks: the proxy's second output port is named "Camera Rig" and its hints send it to a render
-view; what Apply in the GUI does per port (vtkSMParaViewPipelineControllerWithRendering::
+Checks: the proxy's second output port is named "Camera Rig"; what Apply in the GUI does per port (vtkSMParaViewPipelineControllerWithRendering::
 ShowInPreferredView, as pqApplyBehavior) shows it in the 3-D view as a surface of lines; port 1
 fetched in pvpython is a vtkPolyData with one set of lines per camera of a distorted stereo rig:
 camera_id, the apex at -R^T t (to 1e-9, from the cameras the filter built), the corner rays
@@ -50,11 +49,6 @@ def check_port_declaration(images):
     assert proxy.GetNumberOfOutputPorts() == 2, proxy.GetNumberOfOutputPorts()
     assert proxy.GetOutputPortName(1) == "Camera Rig", proxy.GetOutputPortName(1)
     assert proxy.GetOutputPortName(0) == "Camera Images", proxy.GetOutputPortName(0)
-    views = [e for e in (proxy.GetHints().GetNestedElement(i)
-                         for i in range(proxy.GetHints().GetNumberOfNestedElements()))
-             if e.GetName() == "View"]
-    assert [(v.GetAttribute("type"), v.GetAttribute("port")) for v in views] == \
-        [("RenderView", "1")], views
 
 
 def check_shown_on_apply(images):
