@@ -413,8 +413,24 @@ bool vtkDICRasterFilter::Internals::Prepare(
   conversion.NodalArray = self->NodalArrayName ? self->NodalArrayName : "";
   conversion.TextureCoordinatesArray =
     self->TextureCoordinatesArrayName ? self->TextureCoordinatesArrayName : "";
-  conversion.Kernel = static_cast<dicraster::TextureKernel>(self->TextureInterpolation);
-  conversion.Function = static_cast<dicraster::AnalyticFunction>(self->AnalyticFunction);
+  // The properties' enums mirror Core's, value for value: cast, checked here at compile time.
+  using dicraster::AnalyticFunction;
+  using dicraster::TextureKernel;
+  static_assert(static_cast<int>(TextureKernel::Nearest) == NEAREST &&
+    static_cast<int>(TextureKernel::Linear) == LINEAR &&
+    static_cast<int>(TextureKernel::CatmullRom) == CATMULL_ROM &&
+    static_cast<int>(TextureKernel::MitchellNetravali) == MITCHELL_NETRAVALI &&
+    static_cast<int>(TextureKernel::CubicBSpline) == CUBIC_BSPLINE &&
+    static_cast<int>(TextureKernel::Lanczos3) == LANCZOS3 &&
+    static_cast<int>(TextureKernel::QuinticBSpline) == QUINTIC_BSPLINE);
+  static_assert(static_cast<int>(AnalyticFunction::Constant) == ANALYTIC_CONSTANT &&
+    static_cast<int>(AnalyticFunction::Linear) == ANALYTIC_LINEAR &&
+    static_cast<int>(AnalyticFunction::Quadratic) == ANALYTIC_QUADRATIC &&
+    static_cast<int>(AnalyticFunction::Sinusoidal) == ANALYTIC_SINUSOIDAL &&
+    static_cast<int>(AnalyticFunction::Checkerboard) == ANALYTIC_CHECKERBOARD &&
+    static_cast<int>(AnalyticFunction::Lambertian) == ANALYTIC_LAMBERTIAN);
+  conversion.Kernel = static_cast<TextureKernel>(self->TextureInterpolation);
+  conversion.Function = static_cast<AnalyticFunction>(self->AnalyticFunction);
   conversion.Domain = self->AnalyticDomain == DOMAIN_TEXTURE ? dicraster::AnalyticDomain::Texture
                                                              : dicraster::AnalyticDomain::Parent;
   std::copy_n(self->AnalyticParameters, 6, conversion.Parameters.begin());
