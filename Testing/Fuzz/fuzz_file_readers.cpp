@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -174,10 +175,20 @@ vtkSmartPointer<vtkDataObject> readMesh(const std::string& path, int format,
     return reader->GetOutputDataObject(0);
 }
 
+// Open finding V5 (README.md; input in regressions/open/file_readers/): vtkExodusIIReader itself
+// reads far outside its coordinate array (vtkExodusIIReaderPrivate::AssembleOutputPoints) on a
+// crafted file. With DICRASTER_FUZZ_SKIP_OPEN (make fuzz, the replay test) Exodus files are not
+// read, so that a run goes on to other findings. Delete once the reader is guarded.
+bool skipOpen(int format) {
+    static const bool skip = std::getenv("DICRASTER_FUZZ_SKIP_OPEN") != nullptr;
+    return skip && format == 3;
+}
+
 void run(const std::uint8_t* data, std::size_t size) {
     dicraster::fuzz::quietVTK();
     FuzzInput head(data, size < 2 ? size : 2);
     const int format = head.intIn(0, kFormats - 1);
+    if (skipOpen(format)) return;
     const std::uint8_t settings = head.byte();
     const std::size_t skip = size < 2 ? size : 2;
     const std::string path = writeTemporary(data + skip, size - skip, format);
