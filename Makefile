@@ -142,7 +142,7 @@ clean:
 #                   renders run their tiles on TBB threads)
 #   make fuzz       libFuzzer (clang) in build-fuzz: each harness for FUZZ_SECONDS, corpus kept
 #                   in build-fuzz/corpus, crashes in build-fuzz/artifacts
-.PHONY: sanitize tsan fuzz
+.PHONY: sanitize tsan fuzz sanitize-bad-input
 
 ASAN_DIR      ?= build-asan
 TSAN_DIR      ?= build-tsan
@@ -180,6 +180,18 @@ tsan: deps
 	# report whose earlier stack is lost cannot be matched by tsan.supp (Testing/Fuzz/README.md).
 	TSAN_OPTIONS="halt_on_error=1 history_size=7 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
 	  $(TSAN_DIR)/bin/dicraster-core-tests
+
+# `make sanitize-bad-input` (issue 15): the bad-input tests (CLI and in-memory VTK inputs) against
+# the clang ASan + UBSan build of the VTK module that `make fuzz` configures in build-fuzz (its
+# Python wrapping is built here), clang's ASan runtime and libstdc++ preloaded into python3 and the
+# CLI processes it starts. About 3 minutes with the wrapping built; `make sanitize` runs every
+# Python test against the GCC build instead (about 20 minutes of instrumented builds more).
+sanitize-bad-input:
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target DICRasterFiltersPython dicraster-python
+	$(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 \
+	  LD_PRELOAD="$$(clang++ -print-file-name=libclang_rt.asan-x86_64.so) $$(gcc -print-file-name=libstdc++.so)" \
+	  cmake/with-env.sh $(FUZZ_DIR)/env.sh /usr/bin/python3 -m pytest -q -rfEs \
+	  Python/Testing/test_cli_bad_input.py Python/Testing/test_filter_bad_input.py
 
 # The VTK module is built too (with clang, instrumented) for the filter_input and file_readers
 # harnesses; only the harness executables and what they link are built, not the plugin or the

@@ -175,13 +175,15 @@ vtkSmartPointer<vtkDataObject> readMesh(const std::string& path, int format,
     return reader->GetOutputDataObject(0);
 }
 
-// Open finding V5 (README.md; input in regressions/open/file_readers/): vtkExodusIIReader itself
-// reads far outside its coordinate array (vtkExodusIIReaderPrivate::AssembleOutputPoints) on a
-// crafted file. With DICRASTER_FUZZ_SKIP_OPEN (make fuzz, the replay test) Exodus files are not
-// read, so that a run goes on to other findings. Delete once the reader is guarded.
+// Open findings V5 and V7 (README.md; inputs in regressions/open/file_readers/): VTK's readers
+// themselves crash on crafted files, vtkExodusIIReader reading far outside its coordinate array
+// (vtkExodusIIReaderPrivate::AssembleOutputPoints, V5) and vtkUnstructuredGridReader
+// dereferencing null (ReadMeshSimple, legacy .vtk, V7). With DICRASTER_FUZZ_SKIP_OPEN (make
+// fuzz, the replay test) Exodus and legacy files are not read, so that a run goes on to other
+// findings. Delete once the CLI guards these readers.
 bool skipOpen(int format) {
     static const bool skip = std::getenv("DICRASTER_FUZZ_SKIP_OPEN") != nullptr;
-    return skip && format == 3;
+    return skip && (format == 3 || format == 2);
 }
 
 void run(const std::uint8_t* data, std::size_t size) {
