@@ -34,7 +34,7 @@ if (DICRASTER_BUILD_TESTING)
     COMMAND dicraster-pipeline --make-example ${pipeline_dir}/plate.vtu)
   add_test(NAME dicraster-example-pipeline
     COMMAND dicraster-pipeline --displacement disp ${pipeline_dir}/plate.vtu ${pipeline_dir}/out)
-  # Examples/MPI/sweep.py on 2 ranks through pvbatch (issue 8), small; skipped without mpirun.
+  # Examples/MPI/sweep.py on 2 ranks through pvbatch, small; skipped without mpirun.
   find_program(DICRASTER_MPIRUN mpirun)
   if (DICRASTER_MPIRUN AND DICRASTER_PVBATCH)
     add_test(NAME dicraster-example-mpi-sweep

@@ -38,7 +38,7 @@ vtk_module_wrap_python(
   INSTALL_HEADERS    OFF
   BUILD_STATIC       OFF)
 
-# A C++ test of the module (issue 17): vtkDICRasterFilter's "Camera Rig" output port.
+# A C++ test of the module: vtkDICRasterFilter's "Camera Rig" output port.
 if (DICRASTER_BUILD_TESTING)
   add_executable(dicraster-camera-rig-test Testing/TestDICCameraRig.cxx)
   target_link_libraries(dicraster-camera-rig-test PRIVATE DICRaster::Filters

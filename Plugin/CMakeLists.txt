@@ -57,7 +57,7 @@ if (DICRASTER_BUILD_TESTING)
     TIMEOUT 300 LABELS "vtk;plugin"
     # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  # 1b. pvpython: the "Camera Rig" output port (issue 17): its name and view hint, shown on Apply,
+  # 1b. pvpython: the "Camera Rig" output port: its name and view hint, shown on Apply,
   #     the geometry of a distorted stereo rig against an independent back-projection.
   add_test(NAME dicraster-plugin-rig
     COMMAND ${with_env} ${xvfb} ${DICRASTER_PVPYTHON} --force-offscreen-rendering

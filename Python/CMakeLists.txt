@@ -113,7 +113,7 @@ if (DICRASTER_BUILD_TESTING)
     PROPERTIES TIMEOUT 120 LABELS "vtk;python"
                # pvbatch initialises MPI; OpenMPI refuses to run as root without these.
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  # Issue 14: Testing/Bench/bench_filter.py, the product-path benchmark, runs under python3 and
+  # Testing/Bench/bench_filter.py, the product-path benchmark, runs under python3 and
   # pvbatch on its smallest case (Benchmark 1's nodal tri3 scene on a 160 x 100 sensor, one run,
   # no riley-raster). Nothing about timing is asserted: --check fails it when the image is not the
   # analytic linear field (or no case ran).
@@ -125,7 +125,7 @@ if (DICRASTER_BUILD_TESTING)
   set_tests_properties(dicraster-bench-filter-smoke
     PROPERTIES TIMEOUT 300 LABELS "vtk;python;bench"
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;PYTHONDONTWRITEBYTECODE=1")
-  # MPI (issue 8): distributed renders against one process, kill and resume, the sweep driver;
+  # MPI: distributed renders against one process, kill and resume, the sweep driver;
   # each skips (with its reason) where mpirun is not installed.
   set(mpi_testing "${python_testing}/MPI")
   set(mpi_pytest ${with_env} ${DICRASTER_PYTHON} -m pytest -q -rfEs -p no:cacheprovider

@@ -1,4 +1,4 @@
-// What the geometry stage proves about an element before choosing how to draw it (issue 5):
+// What the geometry stage proves about an element before choosing how to draw it:
 // admissibility (det J > 0 over the parent domain), whether it reaches the camera plane, whether
 // its projection folds (self-occlusion), and the error of drawing it as linear triangles or as
 // its corners' bilinear quad4. All bounds are Bernstein bounds (bernstein.hpp) of exact

@@ -727,7 +727,7 @@ int vtkDICRasterFilter::RequestData(
         return 0;
       }
     }
-    // Impossible sizes (issue 15): refused, with the numbers, before anything is allocated. The
+    // Impossible sizes: refused, with the numbers, before anything is allocated. The
     // images the kept Renderers hold for reuse count as available.
     {
       const dicraster::MemoryEstimate needed =

@@ -1,4 +1,4 @@
-// vtkDICRasterFilter's output port 1, "Camera Rig" (issue 17), from C++: one set of lines per
+// vtkDICRasterFilter's output port 1, "Camera Rig", from C++: one set of lines per
 // camera with its camera_id; the apex at the optical centre -R^T t (to 1e-9); the corner rays end
 // where OpenCV's forward model, written out here (not Core's), takes them back to the sensor's
 // outer corners (-1/2, -1/2) ... (w - 1/2, h - 1/2), at the depth of the bounds' centre, for an

@@ -1,5 +1,5 @@
 """Run inside the ParaView GUI: paraview --dr --script=gui_rig_layout.py (under Xvfb), for the
-README's picture of the ready layout (issue 17); capture_gui_window.py with
+README's picture of the ready layout; capture_gui_window.py with
 DICRASTER_GUI_SCRIPT=gui_rig_layout.py photographs the whole window afterwards.
 
 What a user does in the client: the DICRaster plugin, then the pipeline of the bundled stereo

@@ -1,4 +1,4 @@
-"""pvpython: the "Camera Rig" output (port 1) of the plugin's "DIC Camera Images" (issue 17).
+"""pvpython: the "Camera Rig" output (port 1) of the plugin's "DIC Camera Images".
 
 Usage: pvpython --force-offscreen-rendering test_rig_plugin.py <path to DICRaster.so>
 

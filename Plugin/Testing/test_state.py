@@ -1,6 +1,6 @@
 """pvpython (with a display, e.g. under xvfb-run): Examples/ParaView/dic_stereo.pvsm loads on the
 bundled example data and produces the stereo images, in its pipeline and on screen, in the ready
-layout (issue 17): a 3-D view showing the plate and the "Camera Rig" output (both cameras' lines
+layout: a 3-D view showing the plate and the "Camera Rig" output (both cameras' lines
 on screen), beside one view per camera image in a linear grey map over the texture's range.
 
 Usage: pvpython test_state.py <DICRaster.so> <dic_stereo.pvsm> <data directory> <out directory>

@@ -1,4 +1,4 @@
-"""vtkDICRasterFilter's output port 1, "Camera Rig" (issue 17), from Python (/usr/bin/python3 and
+"""vtkDICRasterFilter's output port 1, "Camera Rig", from Python (/usr/bin/python3 and
 pvbatch): one set of lines per camera with its camera_id, the apex at the optical centre -R^T t
 (to 1e-9), the corner rays through the sensor's outer corners back-projected here, independently
 of Core, with OpenCV's model written out in NumPy (opencv_reference.py: the forward model and its

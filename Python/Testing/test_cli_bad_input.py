@@ -1,4 +1,4 @@
-"""Bad input at the command line (issues 7 and 15), one class per test: each must fail with exit
+"""Bad input at the command line, one class per test: each must fail with exit
 status 1, one line naming the problem, and no output file. (test_cli.py covers a missing mesh, a
 garbage or header-only Exodus file, a malformed VTU, a camera file without its keys, a missing
 array and a frame past the end.)"""
@@ -158,7 +158,7 @@ QUAD8 = 23  # VTK_QUADRATIC_QUAD
 
 @pytest.mark.parametrize("bad", [100000, -1, 8])
 def test_vtu_cell_names_a_node_the_mesh_lacks(tmp_path, bad):
-    # Issue 15's case: the second quad8 names node 100000 of an 8-node mesh. The conversion
+    # The case of a crafted file: the second quad8 names node 100000 of an 8-node mesh. The conversion
     # indexed its arrays with it (a different garbage number in the message on every run).
     conn = [0, 1, 2, 3, 4, 5, 6, 7] + [0, 1, 2, 3, 4, 5, 6, bad]
     mesh = malformed_vtu(tmp_path / "bad.vtu", [0, 8, 16], conn, [QUAD8, QUAD8])

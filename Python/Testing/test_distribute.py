@@ -1,4 +1,4 @@
-"""The single-process parts of distributed rendering (issue 8): vtkDICRasterFilter.ActiveCamera
+"""The single-process parts of distributed rendering: vtkDICRasterFilter.ActiveCamera
 renders one camera exactly as a render of every camera does (noise seed included), and refuses
 a camera it does not have; the sweep driver's expansion. The MPI runs themselves are in MPI/."""
 import numpy as np

@@ -1,4 +1,4 @@
-"""Malformed VTK input built in memory (issue 15): vtkDICRasterFilter must refuse it with one
+"""Malformed VTK input built in memory: vtkDICRasterFilter must refuse it with one
 error naming the leaf, the cell and the offending value, produce no output, and render the
 repaired input exactly as a fresh filter does. VTK accepts all of these: vtkCellArray::SetData,
 vtkUnstructuredGrid::SetCells and vtkPolyData::SetPolys check no ids or offsets, and a point

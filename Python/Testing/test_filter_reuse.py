@@ -1,4 +1,4 @@
-"""vtkDICRasterFilter keeps what it converted between updates (issue 14): the texture, each
+"""vtkDICRasterFilter keeps what it converted between updates: the texture, each
 camera's renderer, the mesh's connectivity. Whatever changes must still show: every image here
 is compared bit for bit with the one a fresh filter renders from the same inputs. Also the
 timing split of the last update. Run with

@@ -1,4 +1,4 @@
-"""Impossible sizes (issue 15): a render whose eq.-37 estimate exceeds the memory this machine has
+"""Impossible sizes: a render whose eq.-37 estimate exceeds the memory this machine has
 (Core's availableMemory: MemAvailable, lowered to the cgroup's limit) is refused before anything
 is allocated, with the numbers (needed, available), the camera and what to lower; std::bad_alloc
 never is the message. Through vtkDICRasterFilter (an error, no output; the filter renders again

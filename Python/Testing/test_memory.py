@@ -1,4 +1,4 @@
-"""Memory (issue 4): vtkDICRasterFilter.EstimateMemory (eq. 37), the estimate of a whole
+"""Memory: vtkDICRasterFilter.EstimateMemory (eq. 37), the estimate of a whole
 sequence render (dicraster.render.estimate_memory), the peak RSS of a real render against it,
 `dicraster render --dry-run` and --memory-budget."""
 import json

@@ -1,4 +1,4 @@
-"""Doubles from file to pixel (issue 15): every reader path of dicraster.read_mesh (Exodus II,
+"""Doubles from file to pixel: every reader path of dicraster.read_mesh (Exodus II,
 VTU, VTP, .pvd and .series collections) and the source the command line renders from
 (planar_texture_coordinates over it) deliver the file's float64 coordinates and displacements
 exactly, for coordinates that float32 cannot represent (0.1 + k 1e-12), and warn where the file

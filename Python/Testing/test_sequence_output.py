@@ -1,4 +1,4 @@
-"""Robust sequence output (issue 7): a killed run resumes without redoing or corrupting frames,
+"""Robust sequence output: a killed run resumes without redoing or corrupting frames,
 Ctrl-C stops promptly leaving only finished files, and the manifest lists every file.
 
 The references are independent of the code under test: an uninterrupted run's files (the

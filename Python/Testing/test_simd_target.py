@@ -1,5 +1,5 @@
 """DICRASTER_SIMD_TARGET restricts Core's SIMD dispatch for programs that cannot call
-restrictSimdTarget (issue 14: the product path measured on AVX2 on an AVX-512 machine). Read once
+restrictSimdTarget (the product path measured on AVX2 on an AVX-512 machine). Read once
 per process, so each case runs in a child interpreter: an unknown target is a clear filter error,
 and the restricted render is the same image as the unrestricted one (the AVX2 and AVX-512 kernels
 give the same bits; the SSE4 ones, without fused multiply-adds, agree to rounding).

@@ -1,4 +1,4 @@
-// --benchmark accuracy: speed against error (issue 5). Three scenes (a cylindrical shell panel, a
+// --benchmark accuracy: speed against error. Three scenes (a cylindrical shell panel, a
 // plate with a hole, a cube-sphere), each meshed with every element type (curved quadratic
 // elements: the midside and centre nodes lie on the true surface), rendered with a Catmull-Rom
 // speckle texture by each pathway of pathways(): our exact pathway at several SS, a linear

@@ -1,4 +1,4 @@
-"""bench_filter.py: the product path's benchmark, beside dicraster-bench's Core one (issue 14).
+"""bench_filter.py: the product path's benchmark, beside dicraster-bench's Core one.
 
 The scenes of dicraster-bench's Benchmarks 1, 3 and 4 (Testing/Bench/README.md) rendered through
 vtkDICRasterFilter, as a user of the VTK module or ParaView gets them: a vtkUnstructuredGrid (and

@@ -1,4 +1,4 @@
-"""MPI scale-out benchmark (issue 8; Testing/Bench/README.md, `make bench-mpi`): the bundled plate
+"""MPI scale-out benchmark (Testing/Bench/README.md, `make bench-mpi`): the bundled plate
 with a hole rendered with render_sequence(..., distribute=True) on 1, 2, 4, 8 ranks (mpirun with
 dicraster.distribute.LOCAL_MPIRUN_OPTIONS), each configuration repeated.
 

@@ -1,4 +1,4 @@
-// --benchmark static (issue 5, "no per-frame geometry when the mesh is static"): a finely meshed
+// --benchmark static ("no per-frame geometry when the mesh is static"): a finely meshed
 // static fixture (320 x 320 quad8 cells, 102 400 elements, behind) and an animated quad8 specimen
 // (40 x 24 cells, in front, stretching over the frames) on the paper's 1600 x 1000 sensor, SS = 1.
 // The sequence goes through renderFrames, which prepares the fixture once per camera and shares it

@@ -104,7 +104,7 @@ TEST(InverseMap, RecoversParentCoordinatesQuad8) {
 }
 
 // Where a projection folds, several parent points map to one sensor point and the nearest must
-// win (issue 5: self-occlusion). A bilinear quad4 twisted into the hyperbolic paraboloid
+// win (self-occlusion). A bilinear quad4 twisted into the hyperbolic paraboloid
 // z = tau x y and seen edge-on is hit twice by many view rays. The reference intersects each ray
 // with the bilinear patch exactly: p(u, v) = a + b u + c v + e u v, and the projected residual's
 // two components g(p) = 0 are bilinear in (u, v), so eliminating v leaves a quadratic in u.

@@ -1,4 +1,4 @@
-// Impossible sizes (issue 15): availableMemory from /proc/meminfo and cgroup v1/v2 files (fake
+// Impossible sizes: availableMemory from /proc/meminfo and cgroup v1/v2 files (fake
 // trees written here), and the refusal of a render whose estimate cannot fit: InsufficientMemory
 // with the numbers, before anything is allocated, from Renderer::render and renderFrames.
 #include "test_scenes.hpp"

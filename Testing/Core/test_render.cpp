@@ -491,7 +491,7 @@ TEST(Render, MemoryEstimateFollowsEquation37) {
     EXPECT_EQ(images, 20);
 }
 
-// Issue 5: an element that crosses the camera plane is drawn where it is in front (it used to be
+// An element that crosses the camera plane is drawn where it is in front (it used to be
 // culled whole). The plane z = 2 + x over [-6, 6]^2 reaches z = -4; every ray of this camera
 // (|x_n| < 0.53) meets it at t = 2 / (1 - x_n) > 0 inside the rectangle.
 TEST_P(EveryElement, CrossingTheCameraPlaneDrawsThePartInFront) {
@@ -517,7 +517,7 @@ TEST_P(EveryElement, CrossingTheCameraPlaneDrawsThePartInFront) {
     EXPECT_GT(res.report.subdivided_elements, 0);
 }
 
-// Issue 5: inadmissible input is reported per element and not drawn. Element 1 of the second mesh
+// Inadmissible input is reported per element and not drawn. Element 1 of the second mesh
 // has the midside node of its edge 0-1 pushed across the element, past the opposite edge: the map
 // folds over (det J < 0 near that edge's corners, checked here by finite differences of eq. 19).
 TEST(Render, InadmissibleElementsAreReportedAndNotDrawn) {

@@ -1,4 +1,4 @@
-// Issue 5, "model only what a scene needs": the shortcuts that skip work a scene does not need
+// "model only what a scene needs": the shortcuts that skip work a scene does not need
 // must not change a bit of the output. The references are the same renders with the shortcut off:
 // the depth test in every tile (DepthTest::Always), every frame's geometry prepared afresh
 // (Renderer::render per frame).

@@ -1,4 +1,4 @@
-"""The stereo cases of `make validate` (issue 17), the /usr/bin/python3 side: scenes rendered by
+"""The stereo cases of `make validate`, the /usr/bin/python3 side: scenes rendered by
 DICRaster through the demo's stereo rig, the scene handed to riley-raster, the finite-element
 truth at the material points pyvale's subsets see, and the comparison.
 
@@ -390,7 +390,7 @@ def tables(rows, verdicts, image_diff):
         cells = " | ".join(f"{1e6 * r[f'strain_{n}']['bias']:+.1f} | "
                            f"{1e6 * r[f'strain_{n}']['std']:.1f}" for n in ("exx", "eyy", "exy"))
         out.append(f"| {r['case']} | {VARIANT_LABEL[r['variant']]} | {1e6 * tm:.0f} | {cells} |")
-    out += ["", "Target (issue 17), per displacement component, um. Noise floor: the change of "
+    out += ["", "Target, per displacement component, um. Noise floor: the change of "
             "the same statistic when DICRaster renders the same scene with another speckle seed "
             "(|seed 1 - seed 2|). \"<= riley\": DICRaster's |bias| and std no larger than "
             "riley-raster's, literally; \"within floor\": |DICRaster - riley| no larger than "

@@ -276,7 +276,7 @@ def strain_table(rows):
 
 
 def stereo_cases(args, out, work):
-    """The stereo cases (issue 17; stereo.py): DICRaster renders (two speckle seeds), riley-raster
+    """The stereo cases: DICRaster renders (two speckle seeds), riley-raster
     renders and pyvale's stereo DIC in the venv, the comparison; writes stereo.md,
     stereo_results.json, stereo_maps.npz and stereo_error_maps.png. Returns (markdown, target
     met against riley-raster, target met against the noise floor)."""

@@ -12,7 +12,7 @@ target_link_libraries(dicraster-verify PRIVATE DICRaster::Core ${OpenCV_LIBS})
 target_include_directories(dicraster-verify PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(dicraster-verify PRIVATE -Wall -Wextra)
 add_test(NAME dicraster-verify COMMAND dicraster-verify)
-# Issue 5's hard-case suite: the quick subset is a cheap selection of every family (about 20-30 s
+# The hard-case suite: the quick subset is a cheap selection of every family (about 20-30 s
 # on 2 cores); the full suite: dicraster-verify --hard.
 add_test(NAME dicraster-verify-hard-quick COMMAND dicraster-verify --hard --quick)
 install(TARGETS dicraster-verify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -720,7 +720,7 @@ void caseCamera() {
 
 int main(int argc, char** argv) {
     std::vector<std::string> cases;
-    bool hard = false, quick = false;  // --hard [--quick]: issue 5's hard-case suite (hard_cases.hpp)
+    bool hard = false, quick = false;  // --hard [--quick]: the hard-case suite (hard_cases.hpp)
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--hard") == 0) {
             hard = true;
@@ -741,7 +741,7 @@ int main(int argc, char** argv) {
                          "  --raw          print errors below 1e-12 as numbers\n"
                          "  --strict-area  V2: apply the literal 3e-3 %% area bound everywhere\n"
                          "  --perturb PX   self-test: shift Core's principal point by PX pixels (must fail)\n"
-                         "  --hard [--quick]  the hard-case suite (issue 5); --quick: the make-test subset\n",
+                         "  --hard [--quick]  the hard-case suite; --quick: the make-test subset\n",
                          argv[0]);
             return 2;
         }

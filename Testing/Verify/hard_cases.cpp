@@ -427,7 +427,7 @@ void familyBulge(bool quick, std::vector<Outcome>& out) {
 
 int runHardCases(bool quick) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::printf("dicraster-verify --hard%s: issue 5's hard-case suite.\n", quick ? " --quick" : "");
+    std::printf("dicraster-verify --hard%s: the hard-case suite.\n", quick ? " --quick" : "");
     if (quick)
         std::printf("QUICK SUBSET (make test): a cheap selection of every family's rows; the full suite is\n"
                     "`dicraster-verify --hard`.\n");

@@ -1,4 +1,4 @@
-// dicraster-verify --hard: the hard-case suite of issue 5 (numerical stability).
+// dicraster-verify --hard: the hard-case suite (numerical stability).
 //
 // Every family builds geometry that stresses one pathway of the renderer, renders it through
 // dicraster::Renderer and compares the result, sub-sample by sub-sample, with references computed

@@ -1,5 +1,5 @@
-// The memory this machine has for a render, and the refusal of a render that cannot fit (issue 15,
-// "impossible sizes"): availableMemory() reads /proc/meminfo's MemAvailable and lowers it to the
+// The memory this machine has for a render, and the refusal of a render that cannot fit (impossible
+// sizes): availableMemory() reads /proc/meminfo's MemAvailable and lowers it to the
 // room left under this process's cgroup memory limits (cgroup v2 memory.max, v1
 // memory.limit_in_bytes, at every level of the hierarchy); requireMemory() compares eq. 37's
 // estimate (estimateMemory) with it before anything is allocated and throws InsufficientMemory

@@ -1,4 +1,4 @@
-"""Data-parallel input (issue 8): each MPI rank holds a consecutive run of the surface's cells,
+"""Data-parallel input: each MPI rank holds a consecutive run of the surface's cells,
 as ParaView's readers split a mesh; dicraster.distribute.gathered_series assembles the whole
 surface on every rank, and the distributed render's files equal (sha256 here) those of one
 process rendering the whole surface, never split."""

@@ -1,4 +1,4 @@
-"""Distributed rendering (issue 8): a render over MPI ranks writes the files of a run in one
+"""Distributed rendering: a render over MPI ranks writes the files of a run in one
 process bit for bit (sha256 computed here), with the same manifest; a run with a rank killed
 (SIGKILL; mpirun then ends the job) resumes, on another number of ranks or in one process, to
 the same files and no debris; the sweep driver's manifest maps each file to its parameters.

@@ -1,4 +1,4 @@
-"""`dicraster sweep` (issue 8): a sweep description expands into the Cartesian product of its
+"""`dicraster sweep`: a sweep description expands into the Cartesian product of its
 values, each variant's files are those `dicraster render` writes with that variant's options
 (the reference: a render run here with the options spelled out, not through the sweep), the
 sweep manifest maps every file to its parameters with the file's own sha256 (hashlib here), and
