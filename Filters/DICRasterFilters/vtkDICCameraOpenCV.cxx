@@ -52,6 +52,22 @@ bool vtkDICCamera::ReadOpenCVFile(const char* path)
       const cv::FileNode node = fs[key];
       return !node.empty() && !node.isNone();
     };
+    // Whether an !!opencv-matrix node may be handed to OpenCV: cv::FileStorage allocates the
+    // rows x cols of the header before it reads the data, so a crafted header (or a damaged
+    // "rows" key) asked for tens of GB (fuzz_file_readers, issue 15). Every matrix of a camera
+    // file is at most 14 x 3; the header must be that small and the data hold rows x cols values.
+    auto bounded = [&](const char* key)
+    {
+      const cv::FileNode node = fs[key];
+      if (!node.isMap())
+        return true; // not a matrix node: OpenCV reads at most what the file holds
+      const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+      if (!rows.isInt() || !cols.isInt() || !data.isSeq())
+        return false;
+      const int r = static_cast<int>(rows), c = static_cast<int>(cols);
+      return r >= 0 && r <= 16 && c >= 0 && c <= 16 &&
+        data.size() == static_cast<std::size_t>(r) * static_cast<std::size_t>(c);
+    };
     // A rows x cols matrix, or with `vector` a 1 x rows or rows x 1 one (rows < 0: any length);
     // empty, with the reason in `error`, when absent or malformed.
     auto matrix = [&](const char* key, int rows, int cols, bool vector, std::string& error)
@@ -64,7 +80,8 @@ bool vtkDICCamera::ReadOpenCVFile(const char* path)
       }
       try
       {
-        fs[key] >> m;
+        if (bounded(key))
+          fs[key] >> m;
       }
       catch (const cv::Exception&)
       {
@@ -126,7 +143,10 @@ bool vtkDICCamera::ReadOpenCVFile(const char* path)
     {
       try
       {
-        fs["distortion_coefficients"] >> rawDistortion;
+        if (bounded("distortion_coefficients"))
+          fs["distortion_coefficients"] >> rawDistortion;
+        else
+          rawDistortion = cv::Mat(1, 1, CV_8U); // malformed: let matrix() say so
       }
       catch (const cv::Exception&)
       {
