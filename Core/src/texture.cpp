@@ -216,7 +216,9 @@ bool usesTable(TextureKernel kernel) {
     return kernel != TextureKernel::Nearest && kernel != TextureKernel::Linear;
 }
 
-const char* kernelName(TextureKernel kernel) {
+}  // namespace
+
+const char* textureKernelName(TextureKernel kernel) {
     switch (kernel) {
         case TextureKernel::Nearest: return "Nearest";
         case TextureKernel::Linear: return "Linear";
@@ -228,8 +230,6 @@ const char* kernelName(TextureKernel kernel) {
     }
     return "unknown";
 }
-
-}  // namespace
 
 // ---- Texture -----------------------------------------------------------------------------------
 
@@ -272,7 +272,7 @@ Texture Texture::prefiltered(TextureKernel kernel) const {
         poles[npoles++] = std::sqrt(135.0 / 2.0 + std::sqrt(17745.0 / 4.0)) -
                           std::sqrt(105.0 / 4.0) - 13.0 / 2.0;
     } else {
-        throw InputError(std::string("Texture::prefiltered: kernel ") + kernelName(kernel) +
+        throw InputError(std::string("Texture::prefiltered: kernel ") + textureKernelName(kernel) +
                          " is not a B-spline (use CubicBSpline or QuinticBSpline)");
     }
     if (prefiltered_)
@@ -349,8 +349,8 @@ TextureSampler::TextureSampler(const Texture& texture, TextureKernel kernel,
     if (texture.width() <= 0) throw InputError("TextureSampler: empty texture");
     if (texture.isPrefiltered() && texture.prefilterKernel() != kernel)
         throw InputError(std::string("TextureSampler: texture is prefiltered for ") +
-                         kernelName(texture.prefilterKernel()) + " but sampled with " +
-                         kernelName(kernel));
+                         textureKernelName(texture.prefilterKernel()) + " but sampled with " +
+                         textureKernelName(kernel));
     if (evaluation_ != KernelEvaluation::Direct && usesTable(kernel_)) {
         const int r = kernelRadius(kernel_);
         table_.assign(static_cast<std::size_t>(r) * kTablePerTexel + 2, 0.0);  // + trailing guard entry

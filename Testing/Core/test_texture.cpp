@@ -23,28 +23,13 @@ using dicraster::Texture;
 using dicraster::TextureKernel;
 using dicraster::TextureSampler;
 
-const std::vector<TextureKernel> kAllKernels = {
-    TextureKernel::Nearest,           TextureKernel::Linear,       TextureKernel::CatmullRom,
-    TextureKernel::MitchellNetravali, TextureKernel::CubicBSpline, TextureKernel::Lanczos3,
-    TextureKernel::QuinticBSpline,
-};
+const std::vector<TextureKernel> kAllKernels(dicraster::kTextureKernels.begin(), dicraster::kTextureKernels.end());
 const std::vector<TextureKernel> kTableKernels = {
     TextureKernel::CatmullRom, TextureKernel::MitchellNetravali, TextureKernel::CubicBSpline,
     TextureKernel::Lanczos3, TextureKernel::QuinticBSpline,
 };
 
-std::string name(TextureKernel k) {
-    switch (k) {
-        case TextureKernel::Nearest: return "Nearest";
-        case TextureKernel::Linear: return "Linear";
-        case TextureKernel::CatmullRom: return "CatmullRom";
-        case TextureKernel::MitchellNetravali: return "MitchellNetravali";
-        case TextureKernel::CubicBSpline: return "CubicBSpline";
-        case TextureKernel::Lanczos3: return "Lanczos3";
-        case TextureKernel::QuinticBSpline: return "QuinticBSpline";
-    }
-    return "?";
-}
+std::string name(TextureKernel k) { return dicraster::textureKernelName(k); }
 
 std::vector<double> randomValues(std::size_t n, unsigned seed) {
     std::mt19937 rng(seed);

@@ -12,6 +12,7 @@
 
 #include <dicraster/math.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -32,6 +33,13 @@ enum class TextureKernel {
 // How a cubic/quintic/Lanczos kernel weight is evaluated: directly (Horner), from a table of 512
 // entries per texel of distance (nearest entry), or from the table with linear interpolation.
 enum class KernelEvaluation { Direct, Lookup, LookupLerp };
+
+// Every kernel, in the enum's order, and each one's name ("CatmullRom", ...): the one table of
+// them, for messages, tests and benchmarks.
+inline constexpr std::array<TextureKernel, 7> kTextureKernels = {
+    TextureKernel::Nearest,      TextureKernel::Linear,   TextureKernel::CatmullRom,    TextureKernel::MitchellNetravali,
+    TextureKernel::CubicBSpline, TextureKernel::Lanczos3, TextureKernel::QuinticBSpline};
+const char* textureKernelName(TextureKernel kernel);
 
 class Texture {
 public:
