@@ -21,6 +21,7 @@ set(dicraster_python_files
   dicraster/rig.py
   dicraster/sensor.py
   dicraster/sweep.py
+  dicraster/timeseries.py
   dicraster/vtkerrors.py)
 
 set(dicraster_python_outputs)

@@ -10,10 +10,10 @@ import sys
 import numpy as np
 import pytest
 from vtkmodules.util import numpy_support
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_HEXAHEDRON, vtkUnstructuredGrid
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
+
+from dicraster.timeseries import TimeSeriesSource
 
 SIZE = (20.0, 16.0, 4.0)  # block [0, 20] x [0, 16] x [-4, 0] mm, top face at z = 0
 
@@ -67,32 +67,17 @@ def hex8_block(n=(4, 4, 1)):
     return ug
 
 
-class DeformingBlock(VTKPythonAlgorithmBase):
+class DeformingBlock(TimeSeriesSource):
     """The block at reference points, "disp" = t * (0.5, 0.2, 0) mm + a 1 % x stretch per unit
     time, at times 0, 1, ..., steps - 1."""
 
     def __init__(self, steps):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
-        self.mesh = hex8_block()
-        self.times = [float(k) for k in range(steps)]
+        super().__init__([float(k) for k in range(steps)], mesh=hex8_block())
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), self.times, len(self.times))
-        info.Set(SDDP.TIME_RANGE(), [self.times[0], self.times[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
-        out = vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(self.mesh)
+    def point_arrays(self, t):
         x = numpy_support.vtk_to_numpy(self.mesh.GetPoints().GetData())
-        disp = t * (np.array([0.5, 0.2, 0.0]) + np.outer(0.01 * x[:, 0], [1.0, 0.0, 0.0]))
-        arr = numpy_support.numpy_to_vtk(disp, deep=1)
-        arr.SetName("disp")
-        out.GetPointData().AddArray(arr)
-        return 1
+        return {"disp": t * (np.array([0.5, 0.2, 0.0])
+                             + np.outer(0.01 * x[:, 0], [1.0, 0.0, 0.0]))}
 
 
 def write_exodus(path, steps):

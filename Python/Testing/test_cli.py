@@ -8,10 +8,10 @@ import subprocess
 import numpy as np
 import pytest
 from vtkmodules.util import numpy_support
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_QUADRATIC_HEXAHEDRON, vtkUnstructuredGrid
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
+
+from dicraster.timeseries import TimeSeriesSource
 
 TIMES = [0.0, 0.5, 1.0]
 STEP = np.array([2.0, 0.0, 0.0])  # mm of rigid translation per unit time
@@ -79,30 +79,15 @@ def hex20_block(n=(2, 2, 1), exodus_order=False):
     return ug
 
 
-class DeformingBlock(VTKPythonAlgorithmBase):
+class DeformingHex20Block(TimeSeriesSource):
     """The hex20 block at reference points with "disp" = t (STEP + STRAIN x e_x) at time t."""
 
     def __init__(self, exodus_order=False):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
-        self.mesh = hex20_block(exodus_order=exodus_order)
+        super().__init__(TIMES, mesh=hex20_block(exodus_order=exodus_order))
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), TIMES, len(TIMES))
-        info.Set(SDDP.TIME_RANGE(), [TIMES[0], TIMES[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
-        out = vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(self.mesh)
+    def point_arrays(self, t):
         x = numpy_support.vtk_to_numpy(self.mesh.GetPoints().GetData())
-        disp = t * (STEP + np.outer(x[:, 0] * STRAIN, [1.0, 0.0, 0.0]))
-        arr = numpy_support.numpy_to_vtk(disp, deep=1)
-        arr.SetName("disp")
-        out.GetPointData().AddArray(arr)
-        return 1
+        return {"disp": t * (STEP + np.outer(x[:, 0] * STRAIN, [1.0, 0.0, 0.0]))}
 
 
 @pytest.fixture(scope="module")
@@ -110,7 +95,7 @@ def exodus_file(tmp_path_factory):
     from vtkmodules.vtkIOExodus import vtkExodusIIWriter
 
     path = tmp_path_factory.mktemp("exodus") / "block.e"
-    source = DeformingBlock(exodus_order=True)
+    source = DeformingHex20Block(exodus_order=True)
     writer = vtkExodusIIWriter()
     writer.SetFileName(str(path))
     writer.SetInputConnection(source.GetOutputPort())

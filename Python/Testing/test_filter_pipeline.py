@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dicraster import vtkDICRasterFilter
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from dicraster.timeseries import TimeSeriesSource
 from vtkmodules.vtkCommonCore import vtkCommand, vtkIntArray
 import vtkmodules.vtkCommonDataModel as dm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
@@ -65,31 +65,20 @@ def test_truth_arrays_rigid_translation():
     assert checked > 1000
 
 
-class TimeSource(VTKPythonAlgorithmBase):
+class TimeSource(TimeSeriesSource):
     """A quad4 with point data "disp" = t * STEP at time t, TIME_STEPS 0, 1, 2."""
 
     STEP = np.array([0.23, -0.17, 0.0])
     PTS = [(-2.03, -1.52, 0.0), (1.07, -1.52, 0.0), (1.07, 1.04, 0.0), (-2.03, 1.04, 0.0)]
 
     def __init__(self):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
+        super().__init__([0.0, 1.0, 2.0])
         self.requested = []
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), [0.0, 1.0, 2.0], 3)
-        info.Set(SDDP.TIME_RANGE(), [0.0, 2.0], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
+    def frame(self, t):
         self.requested.append(t)
-        out = dm.vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(ugrid(self.PTS, [(dm.VTK_QUAD, [0, 1, 2, 3])],
-                              [("disp", np.tile(t * self.STEP, (4, 1)))]))
-        out.GetInformation().Set(dm.vtkDataObject.DATA_TIME_STEP(), t)
-        return 1
+        return ugrid(self.PTS, [(dm.VTK_QUAD, [0, 1, 2, 3])],
+                     [("disp", np.tile(t * self.STEP, (4, 1)))])
 
 
 def test_time_steps_render_the_requested_time():
@@ -122,9 +111,7 @@ def test_exodus_reader_apply_displacements_pitfall(tmp_path):
     exodus = pytest.importorskip("vtkmodules.vtkIOExodus")
 
     class HexSource(TimeSource):
-        def RequestData(self, request, inInfo, outInfo):
-            info = outInfo.GetInformationObject(0)
-            t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
+        def frame(self, t):
             pts = [(x, y, z) for z in (0.0, 0.5) for x, y, _ in self.PTS]
             g = ugrid(pts, [(dm.VTK_HEXAHEDRON, range(8))],
                       [("DISP", np.tile(t * self.STEP, (8, 1)))])
@@ -132,10 +119,7 @@ def test_exodus_reader_apply_displacements_pitfall(tmp_path):
             block.SetName("ElementBlockIds")
             block.InsertNextValue(1)
             g.GetCellData().AddArray(block)
-            out = dm.vtkUnstructuredGrid.GetData(outInfo)
-            out.ShallowCopy(g)
-            out.GetInformation().Set(dm.vtkDataObject.DATA_TIME_STEP(), t)
-            return 1
+            return g
 
     path = str(tmp_path / "plate.e")
     source = HexSource()

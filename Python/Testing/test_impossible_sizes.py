@@ -9,10 +9,6 @@ import os
 import re
 
 import pytest
-from vtkmodules.util import numpy_support as ns
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
 
 import dicraster
 from dicraster import memory
@@ -148,34 +144,19 @@ def test_render_sequence_refuses_on_a_small_machine(tmp_path, monkeypatch):
     assert len(files) == 2 + 6
 
 
-class FailsOnFrame(VTKPythonAlgorithmBase):
+class FailsOnFrame(DeformingBlock):
     """DeformingBlock whose update for time `bad` gives a 2-component displacement (the filter
     refuses it) but whose other updates are good (so the estimate before the run succeeds)."""
 
     def __init__(self, steps, bad):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
-        self.block = DeformingBlock(steps)
+        super().__init__(steps)
         self.bad = bad
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        times = self.block.times
-        info.Set(SDDP.TIME_STEPS(), times, len(times))
-        info.Set(SDDP.TIME_RANGE(), [times[0], times[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else None
-        self.block.UpdateTimeStep(0.0 if t is None else t)
-        out = vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(self.block.GetOutputDataObject(0))
+    def point_arrays(self, t):
+        arrays = super().point_arrays(t)
         if t == self.bad:
-            disp = ns.vtk_to_numpy(out.GetPointData().GetArray("disp"))[:, :2].copy()
-            arr = ns.numpy_to_vtk(disp, deep=1)
-            arr.SetName("disp")
-            out.GetPointData().AddArray(arr)
-        return 1
+            arrays["disp"] = arrays["disp"][:, :2].copy()
+        return arrays
 
 
 def test_a_run_failing_before_its_first_image_leaves_no_calibration(tmp_path):

@@ -9,13 +9,13 @@ import os
 import numpy as np
 import pytest
 from vtkmodules.util import numpy_support
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_QUADRATIC_QUAD, vtkImageData, vtkUnstructuredGrid
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
 
 import dicraster
 from dicraster.images import to_grey_levels
+from dicraster.timeseries import TimeSeriesSource
 
 # ---------------------------------------------------------------------------------------------
 # image_to_numpy
@@ -209,29 +209,14 @@ def quad8_plate(n=2, size=PLATE):
     return ug
 
 
-class TranslatingPlate(VTKPythonAlgorithmBase):
+class TranslatingPlate(TimeSeriesSource):
     """The quad8 plate at reference points, with point array "disp" = t * STEP at time t."""
 
     def __init__(self):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
-        self.mesh = quad8_plate()
+        super().__init__(TIMES, mesh=quad8_plate())
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), TIMES, len(TIMES))
-        info.Set(SDDP.TIME_RANGE(), [TIMES[0], TIMES[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
-        out = vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(self.mesh)
-        disp = np.tile(t * STEP, (self.mesh.GetNumberOfPoints(), 1))
-        arr = numpy_support.numpy_to_vtk(disp, deep=1)
-        arr.SetName("disp")
-        out.GetPointData().AddArray(arr)
-        return 1
+    def point_arrays(self, t):
+        return {"disp": np.tile(t * STEP, (self.mesh.GetNumberOfPoints(), 1))}
 
 
 W, H = 200, 150

@@ -10,13 +10,12 @@ import warnings
 import numpy as np
 import pytest
 from vtkmodules.util import numpy_support as ns
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import VTK_DOUBLE, vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_QUAD, VTK_QUADRATIC_QUAD, vtkUnstructuredGrid
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
 
 import dicraster
 from dicraster import readers
+from dicraster.timeseries import TimeSeriesSource
 from sequence_fixtures import run, subprocess_tests
 
 TIMES = [0.0, 0.5, 1.0]
@@ -60,25 +59,15 @@ def plate(n=4, dtype=np.float64, t=None):
     return grid
 
 
-class History(VTKPythonAlgorithmBase):
+class History(TimeSeriesSource):
     """The plate with DISP at TIMES, for vtkExodusIIWriter's WriteAllTimeSteps."""
 
     def __init__(self, dtype):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
+        super().__init__(TIMES)
         self.dtype = dtype
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), TIMES, len(TIMES))
-        info.Set(SDDP.TIME_RANGE(), [TIMES[0], TIMES[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
-        out = vtkUnstructuredGrid.GetData(outInfo)
-        out.ShallowCopy(plate(dtype=self.dtype, t=t))
-        return 1
+    def frame(self, t):
+        return plate(dtype=self.dtype, t=t)
 
 
 def write_exodus(path, dtype=np.float64):

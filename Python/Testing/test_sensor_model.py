@@ -11,11 +11,10 @@ import os
 
 import numpy as np
 import pytest
-from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
 import vtkmodules.vtkCommonDataModel as dm
 
 import dicraster
+from dicraster.timeseries import TimeSeriesSource
 from filter_reference import camera, image, make_filter, run_expecting_error, sensor, ugrid
 from sequence_fixtures import run, subprocess_tests, write_exodus
 
@@ -44,20 +43,14 @@ def values(f, block=0):
     return sensor(image(f, block)).astype(float)
 
 
-class StaticSequence(VTKPythonAlgorithmBase):
+class StaticSequence(TimeSeriesSource):
     """big_quad() at times 0, 1, 2: the same ideal image every frame."""
 
     def __init__(self):
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
+        super().__init__([0.0, 1.0, 2.0])
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        outInfo.GetInformationObject(0).Set(SDDP.TIME_STEPS(), [0.0, 1.0, 2.0], 3)
-        outInfo.GetInformationObject(0).Set(SDDP.TIME_RANGE(), [0.0, 2.0], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        dm.vtkUnstructuredGrid.GetData(outInfo).ShallowCopy(big_quad())
-        return 1
+    def frame(self, t):
+        return big_quad()
 
 
 # ---------------------------------------------------------------------------------------------

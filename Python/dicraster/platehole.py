@@ -219,34 +219,16 @@ def _time_source(plate, element):
     """A VTK source advertising TIME_STEPS = plate.times() and producing the grid with the
     displacement of the requested time: vtkExodusIIWriter (WriteAllTimeSteps) pulls each step
     through the pipeline and writes it as one Exodus time step."""
-    from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
-    from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
+    from .timeseries import TimeSeriesSource
 
-    times = plate.times()
     reference = plate_grid(plate, element)
     points = np.array([reference.GetPoint(i) for i in range(reference.GetNumberOfPoints())])
 
-    class KirschHistory(VTKPythonAlgorithmBase):
-        def __init__(self):
-            super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkUnstructuredGrid")
+    class KirschHistory(TimeSeriesSource):
+        """The reference grid with Kirsch's DISPLACEMENT for load fraction t."""
 
-        def RequestInformation(self, request, inInfo, outInfo):
-            info = outInfo.GetInformationObject(0)
-            info.Set(SDDP.TIME_STEPS(), times, len(times))
-            info.Set(SDDP.TIME_RANGE(), [times[0], times[-1]], 2)
-            return 1
-
-        def RequestData(self, request, inInfo, outInfo):
-            info = outInfo.GetInformationObject(0)
-            t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else 0.0
-            out = vtkUnstructuredGrid.GetData(outInfo)
-            out.ShallowCopy(reference)
-            out.GetPointData().AddArray(displacement_array(points, plate, t))
-            out.GetInformation().Set(out.DATA_TIME_STEP(), t)
-            return 1
-
-    return KirschHistory()
+    return KirschHistory(plate.times(), mesh=reference, point_arrays=lambda t: {
+        DISPLACEMENT: displacement_array(points, plate, t)})
 
 
 def time_series(plate=PlateWithHole(), element="quad8"):

@@ -29,6 +29,7 @@ from vtkmodules.vtkCommonDataModel import (vtkCompositeDataSet, vtkDataObjectTre
                                            vtkDataSet, vtkUnstructuredGrid)
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as SDDP
 
+from .timeseries import TimeSeriesSource
 from .vtkerrors import ErrorCollector
 
 EXODUS_EXTENSIONS = (".e", ".exo", ".ex2", ".exii", ".g", ".gen")
@@ -365,7 +366,7 @@ class MergeBlocks(VTKPythonAlgorithmBase):
         return 1
 
 
-class SeriesReader(VTKPythonAlgorithmBase):
+class SeriesReader(TimeSeriesSource):
     """One mesh file per time step (a .pvd collection or a .series file): advertises the times
     and reads the file of the requested one (the last step at or before it)."""
 
@@ -381,7 +382,7 @@ class SeriesReader(VTKPythonAlgorithmBase):
         first = self._reader(self.entries[0][1])
         first.UpdateDataObject()
         kind = first.GetOutputDataObject(0).GetClassName()
-        super().__init__(nInputPorts=0, nOutputPorts=1, outputType=kind)
+        super().__init__([t for t, _ in self.entries], output_type=kind)
 
     def _reader(self, path):
         if path not in self._readers:
@@ -392,33 +393,21 @@ class SeriesReader(VTKPythonAlgorithmBase):
             self._readers[path] = _xml_or_legacy_reader(path, ext)
         return self._readers[path]
 
-    def RequestInformation(self, request, inInfo, outInfo):
-        times = [t for t, _ in self.entries]
-        info = outInfo.GetInformationObject(0)
-        info.Set(SDDP.TIME_STEPS(), times, len(times))
-        info.Set(SDDP.TIME_RANGE(), [times[0], times[-1]], 2)
-        return 1
-
-    def RequestData(self, request, inInfo, outInfo):
-        info = outInfo.GetInformationObject(0)
-        t = info.Get(SDDP.UPDATE_TIME_STEP()) if info.Has(SDDP.UPDATE_TIME_STEP()) else None
+    def frame(self, t):
+        """The data of the last step at or before `t` (the first step's before them all; without
+        a requested time, the first step's), None if its file cannot be read."""
         path = self.entries[0][1]
-        if t is not None:
-            for time, p in self.entries:
-                if time <= t + 1e-12 * max(1.0, abs(t)):
-                    path = p
+        for time, p in self.entries:
+            if time <= t + 1e-12 * max(1.0, abs(t)):
+                path = p
         reader = self._reader(path)
         errors = ErrorCollector(reader)
         reader.Update()
         errors.close()
         if errors.messages:
             self.last_error = f"cannot read {path}: {errors.messages[0]}"
-            return 0
-        out = self.GetOutputDataObject(0)
-        out.ShallowCopy(reader.GetOutputDataObject(0))
-        if t is not None:
-            out.GetInformation().Set(out.DATA_TIME_STEP(), t)
-        return 1
+            return None
+        return reader.GetOutputDataObject(0)
 
 
 def _series_entries_pvd(path):
