@@ -30,6 +30,7 @@
 #include "vtkXMLPolyDataReader.h"
 #include "vtkXMLUnstructuredGridReader.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -181,16 +182,23 @@ vtkSmartPointer<vtkDataObject> readMesh(const std::string& path, int format,
 // dereferencing null (ReadMeshSimple, legacy .vtk, V7). With DICRASTER_FUZZ_SKIP_OPEN (make
 // fuzz, the replay test) Exodus and legacy files are not read, so that a run goes on to other
 // findings. Delete once the CLI guards these readers.
-bool skipOpen(int format) {
+// Open finding V8: vtkXMLDataParser::ReadCompressionHeader sizes a vector by the block count of a
+// compressed XML file's header (4 GB for a crafted one); with DICRASTER_FUZZ_SKIP_OPEN, XML files
+// that name a compressor are not read either.
+bool skipOpen(int format, const std::uint8_t* data, std::size_t size) {
     static const bool skip = std::getenv("DICRASTER_FUZZ_SKIP_OPEN") != nullptr;
-    return skip && (format == 3 || format == 2);
+    if (!skip) return false;
+    if (format == 3 || format == 2) return true;
+    static const std::string compressor = "compressor";
+    return (format == 0 || format == 1) &&
+           std::search(data, data + size, compressor.begin(), compressor.end()) != data + size;
 }
 
 void run(const std::uint8_t* data, std::size_t size) {
     dicraster::fuzz::quietVTK();
     FuzzInput head(data, size < 2 ? size : 2);
     const int format = head.intIn(0, kFormats - 1);
-    if (skipOpen(format)) return;
+    if (skipOpen(format, data, size)) return;
     const std::uint8_t settings = head.byte();
     const std::size_t skip = size < 2 ? size : 2;
     const std::string path = writeTemporary(data + skip, size - skip, format);
