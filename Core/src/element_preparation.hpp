@@ -49,21 +49,9 @@ using Traits = ElementTraits<T>;
 // Ideal-raster Jacobian determinant d(q)/d(xi) at a parent point (pixels^2 per parent unit^2).
 template <ElementType T>
 double rasterJacobian(const PreparedElement<T>& el, const Projector& proj, double xi, double eta) {
-    constexpr int n = Traits<T>::kNodes;
-    double N[n], dxi[n], deta[n];
-    Traits<T>::shape(xi, eta, N);
-    Traits<T>::shapeDerivatives(xi, eta, dxi, deta);
-    double X = 0, Y = 0, W = 0, Xa = 0, Ya = 0, Wa = 0, Xb = 0, Yb = 0, Wb = 0;
-    for (int i = 0; i < n; ++i) {
-        X += N[i] * el.clip.X[i], Y += N[i] * el.clip.Y[i], W += N[i] * el.clip.W[i];
-        Xa += dxi[i] * el.clip.X[i], Ya += dxi[i] * el.clip.Y[i], Wa += dxi[i] * el.clip.W[i];
-        Xb += deta[i] * el.clip.X[i], Yb += deta[i] * el.clip.Y[i], Wb += deta[i] * el.clip.W[i];
-    }
-    if (!(W > 0.0)) return 0.0;
-    // d(X/W) = (dX W - X dW) / W^2
-    const double xa = (Xa * W - X * Wa) / (W * W), ya = (Ya * W - Y * Wa) / (W * W);
-    const double xb = (Xb * W - X * Wb) / (W * W), yb = (Yb * W - Y * Wb) / (W * W);
-    return proj.fx * proj.fy * (xa * yb - xb * ya);
+    double J[2][2];
+    if (!projectedJacobian(el.clip, xi, eta, J)) return 0.0;
+    return proj.fx * proj.fy * (J[0][0] * J[1][1] - J[0][1] * J[1][0]);
 }
 
 // Sec. 2.4: walk the boundary inserting each corner and its edge's support point — the projected

@@ -49,6 +49,27 @@ struct ClipNodes {
     double X[kNodes], Y[kNodes], W[kNodes];
 };
 
+// d(x_n, y_n) / d(xi, eta) of the projection x_n = (X / W, Y / W) of an element's surface at a
+// parent point: J[r][c], r the image axis, c the parent axis. False (J unset) where W <= 0.
+template <ElementType T>
+inline bool projectedJacobian(const ClipNodes<T>& c, double xi, double eta, double J[2][2]) {
+    constexpr int n = ElementTraits<T>::kNodes;
+    double N[n], dxi[n], deta[n];
+    ElementTraits<T>::shape(xi, eta, N);
+    ElementTraits<T>::shapeDerivatives(xi, eta, dxi, deta);
+    double X = 0, Y = 0, W = 0, Xa = 0, Ya = 0, Wa = 0, Xb = 0, Yb = 0, Wb = 0;
+    for (int i = 0; i < n; ++i) {
+        X += N[i] * c.X[i], Y += N[i] * c.Y[i], W += N[i] * c.W[i];
+        Xa += dxi[i] * c.X[i], Ya += dxi[i] * c.Y[i], Wa += dxi[i] * c.W[i];
+        Xb += deta[i] * c.X[i], Yb += deta[i] * c.Y[i], Wb += deta[i] * c.W[i];
+    }
+    if (!(W > 0.0)) return false;
+    // d(X/W) = (dX W - X dW) / W^2
+    J[0][0] = (Xa * W - X * Wa) / (W * W), J[1][0] = (Ya * W - Y * Wa) / (W * W);
+    J[0][1] = (Xb * W - X * Wb) / (W * W), J[1][1] = (Yb * W - Y * Wb) / (W * W);
+    return true;
+}
+
 // Monomial coefficients of a nodal field: c_m = sum_i v_i kN[i][m] (Monomials<T>, element.hpp).
 template <ElementType T>
 constexpr void monomialCoefficients(const double* v, double* c) {

@@ -63,20 +63,9 @@ bool onElement(const ClipNodes<G>& c, double s, double t, double xi, double eta,
     if (!insideParentDomain<T>(xi, eta, cap)) return false;
     // Within the cap of an edge: the raster-space gradients of xi and eta from the Jacobian of
     // the projection x_n = (X / W, Y / W) at the root, through K's axes (and the cell's map).
-    constexpr int n = ElementTraits<G>::kNodes;
-    double N[n], ds[n], dt[n];
-    ElementTraits<G>::shape(s, t, N);
-    ElementTraits<G>::shapeDerivatives(s, t, ds, dt);
-    double X = 0, Y = 0, W = 0, Xs = 0, Xt = 0, Ys = 0, Yt = 0, Ws = 0, Wt = 0;
-    for (int i = 0; i < n; ++i) {
-        X += N[i] * c.X[i], Y += N[i] * c.Y[i], W += N[i] * c.W[i];
-        Xs += ds[i] * c.X[i], Xt += dt[i] * c.X[i];
-        Ys += ds[i] * c.Y[i], Yt += dt[i] * c.Y[i];
-        Ws += ds[i] * c.W[i], Wt += dt[i] * c.W[i];
-    }
-    const double iw2 = 1.0 / (W * W);
-    const double xs = (Xs * W - X * Ws) * iw2, xt = (Xt * W - X * Wt) * iw2;
-    const double ys = (Ys * W - Y * Ws) * iw2, yt = (Yt * W - Y * Wt) * iw2;
+    double Jn[2][2];
+    if (!projectedJacobian(c, s, t, Jn)) return insideParentDomain<T>(xi, eta, 0.0);
+    const double xs = Jn[0][0], xt = Jn[0][1], ys = Jn[1][0], yt = Jn[1][1];
     const double j00 = rule.fx * xs + rule.skew * ys, j01 = rule.fx * xt + rule.skew * yt;
     const double j10 = rule.fy * ys, j11 = rule.fy * yt;
     const double inv = 1.0 / (j00 * j11 - j01 * j10);
