@@ -134,7 +134,7 @@ install: build
 clean:
 	rm -rf $(BUILD_DIR)
 
-# ---- Sanitizer and fuzzing builds (issue 7; Testing/Fuzz/README.md has what they found and how
+# ---- Sanitizer and fuzzing builds (Testing/Fuzz/README.md has what they found and how
 # long they take). Not part of `make test`: each is its own build directory.
 #   make sanitize   ASan + UBSan (GCC) in build-asan: every C++ test, then the Python/ParaView
 #                   tests with libasan preloaded into their interpreters
@@ -181,7 +181,7 @@ tsan: deps
 	TSAN_OPTIONS="halt_on_error=1 history_size=7 second_deadlock_stack=1 suppressions=$(CURDIR)/Testing/Fuzz/tsan.supp" \
 	  $(TSAN_DIR)/bin/dicraster-core-tests
 
-# `make sanitize-bad-input` (issue 15): the bad-input tests (CLI and in-memory VTK inputs) against
+# `make sanitize-bad-input`: the bad-input tests (CLI and in-memory VTK inputs) against
 # the clang ASan + UBSan build of the VTK module that `make fuzz` configures in build-fuzz (its
 # Python wrapping is built here), clang's ASan runtime and libstdc++ preloaded into python3 and the
 # CLI processes it starts. About 3 minutes with the wrapping built; `make sanitize` runs every

@@ -1,4 +1,4 @@
-# Sanitizer and fuzzing builds (issue 7), included last from the top-level CMakeLists.txt.
+# Sanitizer and fuzzing builds, included last from the top-level CMakeLists.txt.
 #
 #   -DDICRASTER_SANITIZE=address,undefined   ASan + UBSan (GCC or clang): `make sanitize`
 #   -DDICRASTER_SANITIZE=thread              TSan: `make tsan`

@@ -54,7 +54,7 @@ bool vtkDICCamera::ReadOpenCVFile(const char* path)
     };
     // Whether an !!opencv-matrix node may be handed to OpenCV: cv::FileStorage allocates the
     // rows x cols of the header before it reads the data, so a crafted header (or a damaged
-    // "rows" key) asked for tens of GB (fuzz_file_readers, issue 15). Every matrix of a camera
+    // "rows" key) asked for tens of GB (a fuzz_file_readers finding). Every matrix of a camera
     // file is at most 14 x 3; the header must be that small and the data hold rows x cols values.
     auto bounded = [&](const char* key)
     {

@@ -1,11 +1,11 @@
-# Fuzzing (issue 7). Per harness fuzz_<h>.cpp (one LLVMFuzzerTestOneInput each):
+# Fuzzing. Per harness fuzz_<h>.cpp (one LLVMFuzzerTestOneInput each):
 #   dicraster-fuzz-<h>         libFuzzer executable, only with DICRASTER_FUZZ (clang): `make fuzz`
 #   dicraster-fuzz-replay-<h>  the same harness under a plain main() (replay_main.cpp), built by
 #                              every compiler; the ctest dicraster-fuzz-replay-<h> runs it over
 #                              corpus/<h> and regressions/<h>, so `make test` replays every input
 #                              that ever found something, without clang.
 set(dicraster_fuzz_harnesses scene_render camera_inverse)
-# The VTK side (issue 15): vtkDICRasterFilter on datasets built from the bytes (filter_input), and
+# The VTK side: vtkDICRasterFilter on datasets built from the bytes (filter_input), and
 # the CLI's file readers on the bytes as a file (file_readers). With the VTK module only; `make
 # fuzz` configures build-fuzz with it.
 set(dicraster_fuzz_vtk_harnesses filter_input file_readers)

@@ -1,5 +1,5 @@
 // libFuzzer harness (d): the file readers the command line uses (Python/dicraster/readers.py,
-// vtkDICCamera), on hostile files, each result fed through vtkDICRasterFilter (issue 15).
+// vtkDICCamera), on hostile files, each result fed through vtkDICRasterFilter.
 //
 // Byte 0 picks the format, byte 1 the filter settings; the rest is the file, written to a
 // temporary file and read as the CLI reads it:

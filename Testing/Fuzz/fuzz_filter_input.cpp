@@ -1,4 +1,4 @@
-// libFuzzer harness (c): vtkDICRasterFilter on hostile VTK datasets built in memory (issue 15).
+// libFuzzer harness (c): vtkDICRasterFilter on hostile VTK datasets built in memory.
 //
 // The bytes decode into a vtkUnstructuredGrid, a vtkPolyData or a vtkMultiBlockDataSet of up to
 // four leaves (grids, polydata, a vtkImageData, a vtkTable that is no mesh, empty blocks, one
