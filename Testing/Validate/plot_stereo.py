@@ -16,12 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def grid_of(x, y, e):
-    xs, ys = np.unique(x), np.unique(y)
-    g = np.full((len(ys), len(xs)), np.nan)
-    g[np.searchsorted(ys, y), np.searchsorted(xs, x)] = e
-    return xs, ys, g
+from plot_errors import grid_of  # noqa: E402  (the 2-D maps' subset grid; run from this folder)
 
 
 def main(path, out):
