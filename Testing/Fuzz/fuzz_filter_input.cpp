@@ -287,7 +287,8 @@ Leaf decodeMeshLeaf(FuzzInput& in, bool polydata, std::vector<std::string>& name
         // The cells go to polys, or are split over verts/lines/polys/strips.
         auto cells = makeCellArray(in, raw);
         leaf.malformed = storedMalformed(cells, count, nullptr);
-        switch (in.intIn(0, 5)) {
+        const int slot = std::min(in.intIn(0, 5), 3);  // lines, strips, verts, polys
+        switch (slot) {
             case 0: poly->SetLines(cells); break;
             case 1: poly->SetStrips(cells); break;
             case 2: poly->SetVerts(cells); break;
@@ -296,9 +297,12 @@ Leaf decodeMeshLeaf(FuzzInput& in, bool polydata, std::vector<std::string>& name
         if (in.chance(20)) {  // a second array of good triangles over the same points
             RawCells more = decodeCells(in, count, true, columns);
             auto extra = makeCellArray(in, more);
-            leaf.malformed = leaf.malformed || storedMalformed(extra, count, nullptr);
-            if (in.flag()) poly->SetPolys(extra);
+            const bool extra_bad = storedMalformed(extra, count, nullptr);
+            const int extra_slot = in.flag() ? 3 : 0;
+            if (extra_slot == 3) poly->SetPolys(extra);
             else poly->SetLines(extra);
+            // In the first array's slot the second replaces it: only what the leaf holds counts.
+            leaf.malformed = (extra_slot != slot && leaf.malformed) || extra_bad;
         }
         leaf.data = poly;
     } else {
