@@ -156,12 +156,9 @@ def _warn_single_precision(path, what):
                   "(Float64) for exact reference geometry", UserWarning, stacklevel=3)
 
 
-def single_precision_arrays(data):
-    """What of a mesh data object (a dataset or a composite's leaves) is float32: "coordinates"
-    and the names of float32 point arrays, in order, without repeats."""
-    from vtkmodules.vtkCommonCore import VTK_FLOAT
-
-    leaves = []
+def _leaves(data):
+    """A data object's leaves: a composite's non-empty leaves in tree order, else the object
+    itself (nothing for None)."""
     if isinstance(data, vtkCompositeDataSet):
         it = vtkDataObjectTreeIterator()
         it.SetDataSet(data)
@@ -169,12 +166,19 @@ def single_precision_arrays(data):
         it.SkipEmptyNodesOn()
         it.InitTraversal()
         while not it.IsDoneWithTraversal():
-            leaves.append(it.GetCurrentDataObject())
+            yield it.GetCurrentDataObject()
             it.GoToNextItem()
     elif data is not None:
-        leaves.append(data)
+        yield data
+
+
+def single_precision_arrays(data):
+    """What of a mesh data object (a dataset or a composite's leaves) is float32: "coordinates"
+    and the names of float32 point arrays, in order, without repeats."""
+    from vtkmodules.vtkCommonCore import VTK_FLOAT
+
     found = []
-    for leaf in leaves:
+    for leaf in _leaves(data):
         points = leaf.GetPoints() if hasattr(leaf, "GetPoints") else None
         if points is not None and points.GetDataType() == VTK_FLOAT \
                 and "coordinates" not in found:
@@ -335,17 +339,8 @@ class MergeBlocks(VTKPythonAlgorithmBase):
         if isinstance(inp, vtkDataSet):
             leaves = [inp]
         elif isinstance(inp, vtkCompositeDataSet):
-            leaves = []
-            it = vtkDataObjectTreeIterator()
-            it.SetDataSet(inp)
-            it.VisitOnlyLeavesOn()
-            it.SkipEmptyNodesOn()
-            it.InitTraversal()
-            while not it.IsDoneWithTraversal():
-                leaf = it.GetCurrentDataObject()
-                if isinstance(leaf, vtkDataSet) and leaf.GetNumberOfCells() > 0:
-                    leaves.append(leaf)
-                it.GoToNextItem()
+            leaves = [leaf for leaf in _leaves(inp)
+                      if isinstance(leaf, vtkDataSet) and leaf.GetNumberOfCells() > 0]
         else:
             return 0
         if not leaves:
